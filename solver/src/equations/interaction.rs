@@ -1,0 +1,305 @@
+//! The fused interaction loops: one pass over fluid particles (neighbours: fluid and
+//! boundary) and one over active boundary particles (neighbours: fluid), evaluating
+//! continuity, density diffusion, pressure, viscosity, SPS stress and the shifting sums.
+//!
+//! Each particle gathers its own sums sequentially in sorted order, so results are bit-for-bit
+//! independent of the number of threads. The boundary loop evaluates the same pair formulas as
+//! the fluid loop with the roles swapped, so the force on a boundary particle is equal and
+//! opposite to what it does to the fluid (up to rounding).
+
+use rayon::prelude::*;
+
+use super::{artificial_viscosity, delta, laminar_lo_shao2002};
+use crate::kernels::Kernel;
+use crate::math::{Dim, Real, SymTensor, VectorOps};
+use crate::neighbours::{CellGrid, NeighbourRows};
+use crate::particles::ParticleSet;
+
+/// Viscosity as the loops see it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum LoopViscosity {
+    /// `alpha c0 h`.
+    Artificial(Real),
+    /// `4 nu m`.
+    Laminar(Real),
+}
+
+/// Density diffusion as the loops see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum LoopDelta {
+    None,
+    /// `2 delta h c0 m`.
+    Molteni(Real),
+    /// `2 delta h c0 m`, hydrostatic-corrected, also fluid-boundary.
+    Fourtakas(Real),
+}
+
+/// Everything the loops need, in f32.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LoopConfig<V> {
+    pub mass: Real,
+    pub eta2: Real,
+    pub h: Real,
+    pub rho0: Real,
+    pub rho0_over_b: Real,
+    pub inv_gamma: Real,
+    pub gravity: V,
+    pub viscosity: LoopViscosity,
+    pub sps: bool,
+    pub delta: LoopDelta,
+    /// Compute the shifting sums at all.
+    pub shifting: bool,
+    /// Include fixed / moving boundary particles in the shifting sums.
+    pub shift_fixed: bool,
+    pub shift_moving: bool,
+    /// Track the nearest boundary particle (penetration check).
+    pub track_nearest: bool,
+}
+
+/// What the fluid loop produces per fluid particle.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct FluidOut<D: Dim> {
+    /// Acceleration (m/s^2), including gravity.
+    pub ace: D::V,
+    /// drho/dt (kg/m^3/s).
+    pub ar: Real,
+    /// grad C (1/m).
+    pub gradc: D::V,
+    /// div r (-).
+    pub divr: Real,
+    /// max_b |h v_ab.r_ab / (r^2 + eta^2)| (m/s).
+    pub visc: Real,
+    /// Strain rate S (1/s) for SPS.
+    pub strain: D::T,
+    /// Squared distance to the nearest boundary particle (m^2).
+    pub min_bd2: Real,
+    /// Index (sorted) of the nearest boundary particle.
+    pub nearest: u32,
+    /// Number of neighbours within the support.
+    pub neighbours: u32,
+}
+
+/// What the boundary loop produces per active boundary particle.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct BoundOut<D: Dim> {
+    /// Acceleration the fluid gives this particle (m/s^2): force = mass * ace.
+    pub ace: D::V,
+    /// drho/dt (kg/m^3/s).
+    pub ar: Real,
+    /// Viscous time-step term (m/s).
+    pub visc: Real,
+}
+
+/// Per-pair contribution shared by both loops: pressure + viscosity acceleration on `a`,
+/// continuity, and the viscous dt term. `rdotgrad = r_ab . grad_a W_ab`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_momentum<D: Dim>(
+    cfg: &LoopConfig<D::V>,
+    dr: D::V,
+    r2: Real,
+    grad: D::V,
+    dv: D::V,
+    rho_a: Real,
+    rho_b: Real,
+    p_a: Real,
+    p_b: Real,
+    ace: &mut D::V,
+    ar: &mut Real,
+    visc: &mut Real,
+) {
+    let rdotgrad = dr.dot(grad);
+    // Continuity: drho_a/dt = sum_b m_b v_ab . grad_a W_ab.
+    *ar += cfg.mass * dv.dot(grad);
+    // Pressure: -sum_b m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab.
+    let prs = cfg.mass * (p_a + p_b) / (rho_a * rho_b);
+    let dvdr = dv.dot(dr);
+    let mut f = -prs;
+    match cfg.viscosity {
+        LoopViscosity::Artificial(alpha_c0_h) => {
+            f -= artificial_viscosity::pi_ab(alpha_c0_h, cfg.mass, dvdr, r2, cfg.eta2, rho_a, rho_b);
+            *ace += grad * f;
+        }
+        LoopViscosity::Laminar(mass_4nu) => {
+            *ace += grad * f;
+            *ace += dv * laminar_lo_shao2002::factor(mass_4nu, rdotgrad, r2, cfg.eta2, rho_a, rho_b);
+        }
+    }
+    let vt = (cfg.h * dvdr / (r2 + cfg.eta2)).abs();
+    if vt > *visc {
+        *visc = vt;
+    }
+}
+
+/// Run the fluid loop. `press_f`/`press_b` are the pressures of both sets; `body_moving[i]`
+/// says whether body `i` moves.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    grid: &CellGrid,
+    fluid: &ParticleSet<D>,
+    bound: &ParticleSet<D>,
+    press_f: &[Real],
+    press_b: &[Real],
+    body_moving: &[bool],
+    out: &mut [FluidOut<D>],
+) {
+    let support2 = kernel.support() * kernel.support();
+    let nf = fluid.len();
+    out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
+        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>),
+        |cache, (a, o)| {
+            debug_assert!(a < nf);
+            let cell = grid.fluid_cell[a];
+            if cache.0 != cell || cache.1.is_none() {
+                cache.0 = cell;
+                cache.1 = Some((grid.rows::<D>(cell, &grid.fluid_start), grid.rows::<D>(cell, &grid.bound_start)));
+            }
+            let Some((rows_f, rows_b)) = cache.1.as_ref() else { return };
+            let pa = fluid.pos[a];
+            let va = fluid.vel[a];
+            let rho_a = fluid.rho[a];
+            let p_a = press_f[a];
+            let tau_a = fluid.tau[a];
+            let mut acc = FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
+            let mut sps_acc = D::V::ZERO;
+            // Fluid neighbours.
+            for r in 0..rows_f.len {
+                let (s, e) = rows_f.ranges[r];
+                let shift = rows_f.shifts[r];
+                for b in s as usize..e as usize {
+                    let dr = pa - (fluid.pos[b] + shift);
+                    let r2 = dr.length_squared();
+                    if r2 >= support2 || r2 <= 1e-18 {
+                        continue;
+                    }
+                    acc.neighbours += 1;
+                    let fac = kernel.grad_factor(r2.sqrt());
+                    let grad = dr * fac;
+                    let dv = va - fluid.vel[b];
+                    let rho_b = fluid.rho[b];
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    let vol_b = cfg.mass / rho_b;
+                    let rdotgrad = dr.dot(grad);
+                    match cfg.delta {
+                        LoopDelta::None => {}
+                        LoopDelta::Molteni(coef) => {
+                            acc.ar += delta::term(coef, rho_a - rho_b, rdotgrad, r2, cfg.eta2, rho_b);
+                        }
+                        LoopDelta::Fourtakas(coef) => {
+                            let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                            acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                        }
+                    }
+                    if cfg.sps {
+                        // Strain rate: grad v_a = -sum_b V_b v_ab (x) grad_a W_ab (symmetric part).
+                        acc.strain = acc.strain.add_scaled(&D::sym_outer(dv, grad), -vol_b);
+                        let tb = fluid.tau[b];
+                        // sum_b m_b (tau_a/rho_a^2 + tau_b/rho_b^2) . grad_a W  (tau stored as tau/rho).
+                        sps_acc += tau_a.dot_vec(grad) * (cfg.mass / rho_a) + tb.dot_vec(grad) * (cfg.mass / rho_b);
+                    }
+                    if cfg.shifting {
+                        acc.gradc += grad * vol_b;
+                        acc.divr -= rdotgrad * vol_b;
+                    }
+                }
+            }
+            // Boundary neighbours.
+            for r in 0..rows_b.len {
+                let (s, e) = rows_b.ranges[r];
+                let shift = rows_b.shifts[r];
+                for b in s as usize..e as usize {
+                    let dr = pa - (bound.pos[b] + shift);
+                    let r2 = dr.length_squared();
+                    if r2 >= support2 || r2 <= 1e-18 {
+                        continue;
+                    }
+                    acc.neighbours += 1;
+                    if cfg.track_nearest && r2 < acc.min_bd2 {
+                        acc.min_bd2 = r2;
+                        acc.nearest = b as u32;
+                    }
+                    let fac = kernel.grad_factor(r2.sqrt());
+                    let grad = dr * fac;
+                    let dv = va - bound.vel[b];
+                    let rho_b = bound.rho[b];
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    let rdotgrad = dr.dot(grad);
+                    if let LoopDelta::Fourtakas(coef) = cfg.delta {
+                        let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                        acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                    }
+                    if cfg.shifting {
+                        let moving = body_moving.get(bound.body[b] as usize).copied().unwrap_or(false);
+                        if (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed) {
+                            let vol_b = cfg.mass / rho_b;
+                            acc.gradc += grad * vol_b;
+                            acc.divr -= rdotgrad * vol_b;
+                        }
+                    }
+                }
+            }
+            acc.ace += sps_acc + cfg.gravity;
+            *o = acc;
+        },
+    );
+}
+
+/// Run the boundary loop over the active boundary particles (`out.len() == bound_active`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bound_loop<D: Dim, K: Kernel>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    grid: &CellGrid,
+    fluid: &ParticleSet<D>,
+    bound: &ParticleSet<D>,
+    press_f: &[Real],
+    press_b: &[Real],
+    out: &mut [BoundOut<D>],
+) {
+    let support2 = kernel.support() * kernel.support();
+    out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
+        || (u32::MAX, None::<NeighbourRows<D::V>>),
+        |cache, (a, o)| {
+            let cell = grid.bound_cell[a];
+            if cache.0 != cell || cache.1.is_none() {
+                cache.0 = cell;
+                cache.1 = Some(grid.rows::<D>(cell, &grid.fluid_start));
+            }
+            let Some(rows) = cache.1.as_ref() else { return };
+            let mut acc = BoundOut::<D>::default();
+            if rows.len == 0 {
+                // No fluid anywhere near: this particle costs nothing.
+                *o = acc;
+                return;
+            }
+            let pa = bound.pos[a];
+            let va = bound.vel[a];
+            let rho_a = bound.rho[a];
+            let p_a = press_b[a];
+            for r in 0..rows.len {
+                let (s, e) = rows.ranges[r];
+                let shift = rows.shifts[r];
+                for b in s as usize..e as usize {
+                    let dr = pa - (fluid.pos[b] + shift);
+                    let r2 = dr.length_squared();
+                    if r2 >= support2 || r2 <= 1e-18 {
+                        continue;
+                    }
+                    let fac = kernel.grad_factor(r2.sqrt());
+                    let grad = dr * fac;
+                    let dv = va - fluid.vel[b];
+                    let rho_b = fluid.rho[b];
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    if let LoopDelta::Fourtakas(coef) = cfg.delta {
+                        let rdotgrad = dr.dot(grad);
+                        let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                        acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                    }
+                }
+            }
+            *o = acc;
+        },
+    );
+}

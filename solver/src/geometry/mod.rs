@@ -1,0 +1,4 @@
+//! Geometry to particles: primitive shapes on a lattice, closed triangle meshes (STL, VTK)
+//! and their conversion to boundary and fluid particles.
+
+pub mod shapes;

@@ -1,0 +1,312 @@
+//! The cell grid.
+//!
+//! * Cells are anchored to a global lattice (cell `k` along an axis spans
+//!   `[anchor + k cs, anchor + (k+1) cs)`), so the order of particles sorted by cell does not
+//!   depend on where the grid window currently lies.
+//! * The window covers only the fluid's bounding box plus one support radius: boundary
+//!   particles outside it are sorted to the end of their set and never looked at, and a
+//!   boundary cell with no fluid in its neighbourhood is skipped by the interaction loop.
+//!   Cost follows the fluid, not the box.
+//! * Cells are numbered `x + nx (y + ny z)`, so the three cells `x-1..=x+1` of one (y, z) row
+//!   are one contiguous index range: 3 ranges per particle in 2D, 9 in 3D.
+//! * A periodic axis spans its period exactly with `n = floor(L / 2h)` cells (at least 3) of
+//!   size `L / n`; neighbours across the seam come with a position shift of +-L.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SolverError};
+use crate::math::{Dim, Real, VectorOps};
+
+/// Periodic axes: `Some((lo, hi))` makes that axis periodic with period `hi - lo`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Periodicity {
+    /// Per axis (x, y, z).
+    pub axes: [Option<(f64, f64)>; 3],
+}
+
+/// Up to 27 contiguous index ranges of neighbour candidates, each with the position shift to
+/// add to the neighbour's position (non-zero only across a periodic seam).
+#[derive(Clone, Copy, Debug)]
+pub struct NeighbourRows<V> {
+    /// `(start, end)` index ranges into the sorted particle set.
+    pub ranges: [(u32, u32); 27],
+    /// Shift for each range (m).
+    pub shifts: [V; 27],
+    /// Number of valid entries.
+    pub len: usize,
+}
+
+/// The cell grid of one step: window, cell starts of both particle sets.
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    /// Cell edge per axis (m).
+    pub cell_size: [f64; 3],
+    /// Global lattice anchor per axis (m).
+    pub anchor: [f64; 3],
+    /// Global cell coordinate of the window's first cell.
+    pub lo: [i64; 3],
+    /// Cells per axis in the window.
+    pub n: [usize; 3],
+    /// Period per axis (m), 0 if not periodic.
+    pub period: [f64; 3],
+    /// Cell of each fluid particle (window-linear index), after sorting.
+    pub fluid_cell: Vec<u32>,
+    /// Cell of each active boundary particle, after sorting.
+    pub bound_cell: Vec<u32>,
+    /// `fluid_start[c]..fluid_start[c+1]` are the fluid particles of cell c.
+    pub fluid_start: Vec<u32>,
+    /// Same for boundary particles.
+    pub bound_start: Vec<u32>,
+    /// Number of boundary particles inside the window (they come first after sorting).
+    pub bound_active: usize,
+}
+
+impl CellGrid {
+    /// Total cells in the window.
+    pub fn cells(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    /// Choose the window for this step from the fluid's bounding box.
+    ///
+    /// `dim` is 2 or 3; `support` the kernel support 2h (m).
+    pub fn plan(
+        dim: usize,
+        support: f64,
+        fluid_lo: [f32; 3],
+        fluid_hi: [f32; 3],
+        periodic: &Periodicity,
+    ) -> Result<Self> {
+        let mut g = CellGrid::default();
+        // Slightly larger than 2h so that rounding in the cell computation can never hide a
+        // neighbour that is just inside the support.
+        let cs = support * (1.0 + 1e-4);
+        for k in 0..3 {
+            if k >= dim {
+                g.cell_size[k] = cs;
+                g.n[k] = 1;
+                continue;
+            }
+            match periodic.axes[k] {
+                Some((lo, hi)) => {
+                    let l = hi - lo;
+                    let n = (l / cs).floor() as usize;
+                    if n < 3 {
+                        return Err(SolverError::InvalidArgument(format!(
+                            "periodic axis {k} spans {l} m, less than 3 kernel supports ({})",
+                            3.0 * support
+                        )));
+                    }
+                    g.cell_size[k] = l / n as f64;
+                    g.anchor[k] = lo;
+                    g.lo[k] = 0;
+                    g.n[k] = n;
+                    g.period[k] = l;
+                }
+                None => {
+                    g.cell_size[k] = cs;
+                    let a = ((fluid_lo[k] as f64 - support) / cs).floor() as i64;
+                    let b = ((fluid_hi[k] as f64 + support) / cs).floor() as i64;
+                    g.lo[k] = a;
+                    g.n[k] = (b - a + 1).max(1) as usize;
+                }
+            }
+        }
+        let cells = g.n[0] as u128 * g.n[1] as u128 * g.n[2] as u128;
+        if cells > u32::MAX as u128 / 2 {
+            return Err(SolverError::InvalidArgument(format!(
+                "cell grid of {}x{}x{} cells is too large: the fluid has spread over an absurd box \
+                 (a blow-up?)",
+                g.n[0], g.n[1], g.n[2]
+            )));
+        }
+        Ok(g)
+    }
+
+    /// Window-linear cell index of a point, or `None` when outside the window.
+    #[inline(always)]
+    fn cell_of(&self, p: [f32; 3], dim: usize) -> Option<u32> {
+        let mut c = [0i64; 3];
+        for k in 0..dim {
+            let g = ((p[k] as f64 - self.anchor[k]) / self.cell_size[k]).floor() as i64 - self.lo[k];
+            if self.period[k] > 0.0 {
+                c[k] = g.clamp(0, self.n[k] as i64 - 1);
+            } else {
+                if g < 0 || g >= self.n[k] as i64 {
+                    return None;
+                }
+                c[k] = g;
+            }
+        }
+        Some((c[0] as usize + self.n[0] * (c[1] as usize + self.n[1] * c[2] as usize)) as u32)
+    }
+
+    /// Counting sort of one particle set by cell. Returns the stable permutation, the cell of
+    /// each kept particle, the cell starts, and how many particles are inside the window
+    /// (outside ones are placed last, in their original order).
+    pub fn sort_set<V: VectorOps<Real>>(&self, pos: &[V], dim: usize) -> (Vec<u32>, Vec<u32>, Vec<u32>, usize) {
+        let cells = self.cells();
+        let outside = cells as u32;
+        let keys: Vec<u32> = pos
+            .par_iter()
+            .map(|p| self.cell_of(p.to3(), dim).unwrap_or(outside))
+            .collect();
+        let mut count = vec![0u32; cells + 2];
+        for &k in &keys {
+            count[k as usize + 1] += 1;
+        }
+        for c in 1..count.len() {
+            count[c] += count[c - 1];
+        }
+        let start: Vec<u32> = count[..=cells].to_vec();
+        let inside = count[cells] as usize;
+        let mut next = count;
+        let mut order = vec![0u32; pos.len()];
+        for (i, &k) in keys.iter().enumerate() {
+            let slot = &mut next[k as usize];
+            order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        let sorted_cells: Vec<u32> = order[..inside].iter().map(|&i| keys[i as usize]).collect();
+        (order, sorted_cells, start, inside)
+    }
+
+    /// Decompose a window-linear cell index.
+    #[inline(always)]
+    pub fn coords(&self, c: u32) -> [i64; 3] {
+        let c = c as usize;
+        let x = c % self.n[0];
+        let yz = c / self.n[0];
+        [x as i64, (yz % self.n[1]) as i64, (yz / self.n[1]) as i64]
+    }
+
+    /// The neighbour-candidate rows of cell `c` in a set with cell starts `start`.
+    pub fn rows<D: Dim>(&self, c: u32, start: &[u32]) -> NeighbourRows<D::V> {
+        let mut out = NeighbourRows { ranges: [(0, 0); 27], shifts: [D::V::ZERO; 27], len: 0 };
+        let cc = self.coords(c);
+        let nz = if D::D == 3 { 1 } else { 0 };
+        for dz in -nz..=nz {
+            let Some((z, sz)) = self.wrap(2, cc[2] + dz) else { continue };
+            for dy in -1..=1 {
+                let Some((y, sy)) = self.wrap(1, cc[1] + dy) else { continue };
+                let row = self.n[0] * (y as usize + self.n[1] * z as usize);
+                let mut shift3 = [0.0f32; 3];
+                shift3[1] = sy;
+                shift3[2] = sz;
+                if self.period[0] > 0.0 {
+                    // Each x cell separately: the seam may split the row.
+                    for dx in -1..=1 {
+                        let Some((x, sx)) = self.wrap(0, cc[0] + dx) else { continue };
+                        let cell = row + x as usize;
+                        let (a, b) = (start[cell], start[cell + 1]);
+                        if a < b {
+                            shift3[0] = sx;
+                            out.ranges[out.len] = (a, b);
+                            out.shifts[out.len] = D::V::from3(shift3);
+                            out.len += 1;
+                        }
+                    }
+                } else {
+                    let x0 = (cc[0] - 1).max(0) as usize;
+                    let x1 = (cc[0] + 1).min(self.n[0] as i64 - 1) as usize;
+                    let (a, b) = (start[row + x0], start[row + x1 + 1]);
+                    if a < b {
+                        out.ranges[out.len] = (a, b);
+                        out.shifts[out.len] = D::V::from3(shift3);
+                        out.len += 1;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Wrap a cell coordinate on axis `k`: the in-window coordinate and the shift (m) to add to
+    /// the positions of particles found there, or None if outside a non-periodic window.
+    #[inline(always)]
+    fn wrap(&self, k: usize, c: i64) -> Option<(i64, f32)> {
+        let n = self.n[k] as i64;
+        if c >= 0 && c < n {
+            return Some((c, 0.0));
+        }
+        if self.period[k] > 0.0 {
+            if c < 0 {
+                Some((c + n, -self.period[k] as f32))
+            } else {
+                Some((c - n, self.period[k] as f32))
+            }
+        } else {
+            None
+        }
+    }
+
+    /// True if any fluid particle lies in the 3^D neighbourhood of cell `c`.
+    pub fn has_fluid_near<D: Dim>(&self, c: u32) -> bool {
+        let rows = self.rows::<D>(c, &self.fluid_start);
+        rows.len > 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::D2;
+    use glam::Vec2;
+
+    fn lcg(seed: &mut u64) -> f32 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 33) as f64 / (1u64 << 31) as f64) as f32
+    }
+
+    /// All pairs within the support found through the grid equal brute force, including pairs
+    /// across a periodic seam in x.
+    #[test]
+    fn grid_neighbours_equal_brute_force_with_periodic_x() {
+        let mut seed = 7u64;
+        let support = 0.1f64;
+        let (lx, ly) = (1.0f32, 0.6f32);
+        let pos: Vec<Vec2> = (0..600).map(|_| Vec2::new(lcg(&mut seed) * lx, lcg(&mut seed) * ly)).collect();
+        for periodic_x in [false, true] {
+            let per = Periodicity { axes: [if periodic_x { Some((0.0, lx as f64)) } else { None }, None, None] };
+            let mut g = CellGrid::plan(2, support, [0.0, 0.0, 0.0], [lx, ly, 0.0], &per).expect("plan");
+            let (order, cells, start, inside) = g.sort_set(&pos, 2);
+            assert_eq!(inside, pos.len());
+            g.fluid_start = start;
+            g.fluid_cell = cells;
+            let sorted: Vec<Vec2> = order.iter().map(|&i| pos[i as usize]).collect();
+            let mut via_grid = Vec::new();
+            for a in 0..sorted.len() {
+                let rows = g.rows::<D2>(g.fluid_cell[a], &g.fluid_start);
+                for r in 0..rows.len {
+                    let (s, e) = rows.ranges[r];
+                    for b in s..e {
+                        let d = sorted[a] - (sorted[b as usize] + rows.shifts[r]);
+                        if b as usize != a && d.length_squared() < (support * support) as f32 {
+                            via_grid.push((order[a], order[b as usize]));
+                        }
+                    }
+                }
+            }
+            let mut brute = Vec::new();
+            for a in 0..pos.len() {
+                for b in 0..pos.len() {
+                    if a == b {
+                        continue;
+                    }
+                    let mut d = pos[a] - pos[b];
+                    if periodic_x {
+                        d.x -= lx * (d.x / lx).round();
+                    }
+                    if d.length_squared() < (support * support) as f32 {
+                        brute.push((a as u32, b as u32));
+                    }
+                }
+            }
+            via_grid.sort();
+            brute.sort();
+            assert!(!brute.is_empty());
+            assert_eq!(via_grid, brute, "periodic_x = {periodic_x}");
+        }
+    }
+}

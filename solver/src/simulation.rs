@@ -1,0 +1,770 @@
+//! The simulation: particle state, bodies and the time loop.
+//!
+//! State (particles, bodies, time) is separate from the algorithm (`equations`, `neighbours`);
+//! [`Simulation::step`] advances one time step and returns what happened.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::bodies::{Body, BodyMotionKind};
+use crate::equations::interaction::{self, BoundOut, FluidOut, LoopConfig, LoopDelta, LoopViscosity};
+use crate::error::{Result, SolverError};
+use crate::events::{Event, FailureKind};
+use crate::kernels::{CubicSpline, Kernel, KernelKind, WendlandC2};
+use crate::math::{cross3, rotate3, Dim, Real, SymTensor, VectorOps};
+use crate::neighbours::{CellGrid, Periodicity};
+use crate::params::{Checks, Constants, DensityDiffusion, Integrator, Numerics, Physics, ShiftingMode, TimeStep, Viscosity};
+use crate::particles::ParticleSet;
+
+/// Index of a body in [`Simulation::bodies`].
+pub type BodyId = usize;
+
+/// Everything needed to build a [`Simulation`] apart from particles and bodies.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Setup {
+    /// Physical parameters.
+    pub physics: Physics,
+    /// Numerical parameters.
+    pub numerics: Numerics,
+    /// Failure detection.
+    pub checks: Checks,
+    /// Periodic axes.
+    pub periodicity: Periodicity,
+    /// Fluid particles outside this box (m) are removed and counted. Periodic axes ignore it.
+    pub domain: ([f64; 3], [f64; 3]),
+}
+
+/// Wall-clock seconds spent per phase (accumulated over all steps).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct PhaseTimes {
+    /// Cell grid and reordering.
+    pub neighbours: f64,
+    /// Interaction loops.
+    pub interactions: f64,
+    /// Time step, integration, motion, loads and checks.
+    pub integration: f64,
+}
+
+/// What one step did.
+#[derive(Clone, Debug, Default)]
+pub struct StepInfo {
+    /// Time after the step (s).
+    pub time: f64,
+    /// The step taken (s).
+    pub dt: f64,
+    /// Step number after the step.
+    pub step: u64,
+    /// Events (particles lost, ...).
+    pub events: Vec<Event>,
+}
+
+/// Persistent integrator state that must survive a checkpoint.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub(crate) struct Clock {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub lost: usize,
+    pub initial_fluid: usize,
+    pub next_id: u32,
+}
+
+/// A WCSPH simulation in `D` dimensions.
+#[derive(Clone, Debug)]
+pub struct Simulation<D: Dim> {
+    setup: Setup,
+    consts: Constants,
+    /// Fluid particles.
+    pub(crate) fluid: ParticleSet<D>,
+    /// Boundary particles of all bodies.
+    pub(crate) bound: ParticleSet<D>,
+    /// Bodies, indexed by [`BodyId`].
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) clock: Clock,
+    grid: CellGrid,
+    fluid_out: Vec<FluidOut<D>>,
+    bound_out: Vec<BoundOut<D>>,
+    press_f: Vec<Real>,
+    press_b: Vec<Real>,
+    times: PhaseTimes,
+}
+
+impl<D: Dim> Simulation<D> {
+    /// A new, empty simulation. Validates nothing beyond what the types guarantee: scenes are
+    /// validated by `crate::scene`; programmatic callers get an error on absurd values.
+    pub fn new(setup: Setup) -> Result<Self> {
+        let n = &setup.numerics;
+        if !(n.dp > 0.0 && n.dp.is_finite()) {
+            return Err(SolverError::InvalidArgument(format!("dp = {} must be positive", n.dp)));
+        }
+        let consts = Constants::new(D::D, &setup.physics, n);
+        if !(consts.c0 > 0.0 && consts.c0.is_finite()) {
+            return Err(SolverError::InvalidArgument(format!("sound speed c0 = {} must be positive", consts.c0)));
+        }
+        Ok(Self {
+            consts,
+            setup,
+            fluid: ParticleSet::default(),
+            bound: ParticleSet::default(),
+            bodies: Vec::new(),
+            clock: Clock::default(),
+            grid: CellGrid::default(),
+            fluid_out: Vec::new(),
+            bound_out: Vec::new(),
+            press_f: Vec::new(),
+            press_b: Vec::new(),
+            times: PhaseTimes::default(),
+        })
+    }
+
+    /// The setup this simulation was built from.
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    /// Derived constants (h, mass, c0, B, ...).
+    pub fn constants(&self) -> &Constants {
+        &self.consts
+    }
+
+    /// Add a body; its particles are added with [`Simulation::add_boundary`].
+    pub fn add_body(&mut self, name: &str, kind: BodyMotionKind, center: [f64; 3], axis: [f64; 3]) -> Result<BodyId> {
+        if self.bodies.len() >= u16::MAX as usize {
+            return Err(SolverError::InvalidArgument("too many bodies".into()));
+        }
+        if self.bodies.iter().any(|b| b.name == name) {
+            return Err(SolverError::InvalidArgument(format!("duplicate body name `{name}`")));
+        }
+        let axis = if D::D == 2 { [0.0, 0.0, 1.0] } else { axis };
+        self.bodies.push(Body::new(name, kind, center, axis));
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// Add fluid particles at `positions` (m) with velocity `vel` and density rho0.
+    pub fn add_fluid(&mut self, positions: &[[f64; 3]], vel: [f64; 3]) {
+        let v = D::narrow(D::P::from3(vel));
+        for p in positions {
+            let id = self.clock.next_id;
+            self.clock.next_id += 1;
+            self.fluid.push(D::P::from3(*p), v, self.consts.rho0, id, 0);
+        }
+        self.clock.initial_fluid = self.fluid.len();
+    }
+
+    /// Add boundary particles of `body` at `positions` (m).
+    pub fn add_boundary(&mut self, body: BodyId, positions: &[[f64; 3]]) -> Result<()> {
+        let Some(b) = self.bodies.get_mut(body) else {
+            return Err(SolverError::InvalidArgument(format!("no body {body}")));
+        };
+        b.particle_count += positions.len();
+        for p in positions {
+            let id = self.clock.next_id;
+            self.clock.next_id += 1;
+            self.bound.push(D::P::from3(*p), D::V::ZERO, self.consts.rho0, id, body as u16);
+        }
+        Ok(())
+    }
+
+    /// Give the fluid the hydrostatic density of a still free surface at height `surface`
+    /// along gravity (m), so that a column starts near equilibrium:
+    /// `rho = rho0 (1 + rho0 |g| depth / B)^(1/gamma)`.
+    pub fn set_hydrostatic_density(&mut self, surface: f64) {
+        let g = self.setup.physics.gravity;
+        let gm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if gm == 0.0 {
+            return;
+        }
+        let up = [-g[0] / gm, -g[1] / gm, -g[2] / gm];
+        let c = self.consts;
+        for set in [&mut self.fluid, &mut self.bound] {
+            for (i, p) in set.pos64.iter().enumerate() {
+                let a = p.to3();
+                let height = up[0] * a[0] + up[1] * a[1] + up[2] * a[2];
+                let depth = (surface - height).max(0.0);
+                let rho = c.density_for_pressure(c.rho0 as f64 * gm * depth + c.p_background as f64) as Real;
+                set.rho[i] = rho;
+                set.rho_prev[i] = rho;
+            }
+        }
+    }
+
+    /// Prescribe a body's motion from the next step on: angular velocity about its axis (rad/s)
+    /// and translational velocity (m/s).
+    pub fn set_body_motion(&mut self, body: BodyId, omega: f64, velocity: [f64; 3]) -> Result<()> {
+        let Some(b) = self.bodies.get_mut(body) else {
+            return Err(SolverError::InvalidArgument(format!("no body {body}")));
+        };
+        if b.kind != BodyMotionKind::Moving {
+            return Err(SolverError::InvalidArgument(format!("body `{}` is fixed", b.name)));
+        }
+        if !omega.is_finite() || velocity.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::InvalidArgument(format!("non-finite motion for body `{}`", b.name)));
+        }
+        b.omega = omega;
+        b.velocity = velocity;
+        Ok(())
+    }
+
+    /// Find a body by name.
+    pub fn body_id(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// The bodies (loads from the last step).
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Fluid particles.
+    pub fn fluid(&self) -> &ParticleSet<D> {
+        &self.fluid
+    }
+
+    /// Boundary particles.
+    pub fn boundary(&self) -> &ParticleSet<D> {
+        &self.bound
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.clock.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.clock.step
+    }
+
+    /// The last step size (s).
+    pub fn dt(&self) -> f64 {
+        self.clock.dt
+    }
+
+    /// Fluid particles removed so far because they left the domain.
+    pub fn particles_lost(&self) -> usize {
+        self.clock.lost
+    }
+
+    /// Accumulated wall time per phase.
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.times
+    }
+
+    /// Mean number of neighbours per fluid particle in the last interaction.
+    pub fn mean_neighbours(&self) -> f64 {
+        if self.fluid_out.is_empty() {
+            return 0.0;
+        }
+        self.fluid_out.iter().map(|o| o.neighbours as f64).sum::<f64>() / self.fluid_out.len() as f64
+    }
+
+    /// Pressure of a density (Pa), by the scene's equation of state.
+    pub fn pressure_of(&self, rho: Real) -> Real {
+        self.consts.pressure(rho)
+    }
+
+    /// Advance one time step.
+    pub fn step(&mut self) -> Result<StepInfo> {
+        if self.fluid.is_empty() {
+            return Err(self.fail(FailureKind::NoFluid));
+        }
+        let mut events = Vec::new();
+        match self.setup.numerics.integrator {
+            Integrator::Verlet { euler_every } => self.step_verlet(euler_every)?,
+            Integrator::Symplectic => self.step_symplectic()?,
+        }
+        let t0 = Instant::now();
+        self.remove_escaped(&mut events)?;
+        self.check_state()?;
+        self.times.integration += t0.elapsed().as_secs_f64();
+        Ok(StepInfo { time: self.clock.time, dt: self.clock.dt, step: self.clock.step, events })
+    }
+
+    fn fail(&self, kind: FailureKind) -> SolverError {
+        SolverError::Blowup { time: self.clock.time, step: self.clock.step, kind }
+    }
+
+    /// Sort both sets by cell and build the cell starts.
+    fn build_grid(&mut self) -> Result<()> {
+        let t0 = Instant::now();
+        let Some((lo, hi)) = self.fluid.bounds() else { return Err(self.fail(FailureKind::NoFluid)) };
+        let mut grid = CellGrid::plan(D::D, self.consts.support as f64, lo, hi, &self.setup.periodicity)?;
+        let (order, cells, start, _) = grid.sort_set(&self.fluid.pos, D::D);
+        self.fluid.permute(&order);
+        grid.fluid_cell = cells;
+        grid.fluid_start = start;
+        let (order, cells, start, inside) = grid.sort_set(&self.bound.pos, D::D);
+        self.bound.permute(&order);
+        grid.bound_cell = cells;
+        grid.bound_start = start;
+        grid.bound_active = inside;
+        self.grid = grid;
+        self.times.neighbours += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn loop_config(&self) -> LoopConfig<D::V> {
+        let c = &self.consts;
+        let p = &self.setup.physics;
+        let g = p.gravity;
+        let (viscosity, sps) = match p.viscosity {
+            Viscosity::Artificial { alpha } => (LoopViscosity::Artificial((alpha as Real) * c.c0 * c.h), false),
+            Viscosity::Laminar { nu, sps, .. } => (LoopViscosity::Laminar(4.0 * nu as Real * c.mass), sps),
+        };
+        let delta = match p.density_diffusion {
+            DensityDiffusion::None => LoopDelta::None,
+            DensityDiffusion::Molteni2009 { delta } => LoopDelta::Molteni(2.0 * delta as Real * c.h * c.c0 * c.mass),
+            DensityDiffusion::Fourtakas2019 { delta } => {
+                LoopDelta::Fourtakas(2.0 * delta as Real * c.h * c.c0 * c.mass)
+            }
+        };
+        let mode = p.shifting.mode;
+        LoopConfig {
+            mass: c.mass,
+            eta2: c.eta2,
+            h: c.h,
+            rho0: c.rho0,
+            rho0_over_b: c.rho0 / c.b,
+            inv_gamma: 1.0 / c.gamma,
+            gravity: D::narrow(D::P::from3(g)),
+            viscosity,
+            sps,
+            delta,
+            shifting: mode != ShiftingMode::None,
+            shift_fixed: mode == ShiftingMode::Full,
+            shift_moving: matches!(mode, ShiftingMode::Full | ShiftingMode::IgnoreFixed),
+            track_nearest: self.setup.checks.penetration_fraction > 0.0,
+        }
+    }
+
+    /// Set moving boundary velocities from their bodies, compute pressures, run both loops.
+    fn interact(&mut self) -> Result<()> {
+        self.build_grid()?;
+        let t0 = Instant::now();
+        // Prescribed boundary velocities (the commanded motion applies from this step on).
+        for i in 0..self.bound.len() {
+            let b = &self.bodies[self.bound.body[i] as usize];
+            if b.kind == BodyMotionKind::Moving {
+                let v = b.point_velocity(self.bound.pos64[i].to3());
+                self.bound.vel[i] = D::narrow(D::P::from3(v));
+            }
+        }
+        let c = self.consts;
+        self.press_f.resize(self.fluid.len(), 0.0);
+        self.fluid.rho.par_iter().zip(self.press_f.par_iter_mut()).for_each(|(r, p)| *p = c.pressure(*r));
+        let na = self.grid.bound_active;
+        self.press_b.resize(self.bound.len(), 0.0);
+        self.bound.rho[..na].par_iter().zip(self.press_b[..na].par_iter_mut()).for_each(|(r, p)| *p = c.pressure(*r));
+        self.fluid_out.resize(self.fluid.len(), FluidOut::default());
+        self.bound_out.resize(na, BoundOut::default());
+        let cfg = self.loop_config();
+        let body_moving: Vec<bool> = self.bodies.iter().map(|b| b.kind == BodyMotionKind::Moving).collect();
+        match self.setup.numerics.kernel {
+            KernelKind::CubicSpline => self.run_loops(&cfg, &CubicSpline::new(c.h, D::D), &body_moving),
+            KernelKind::WendlandC2 => self.run_loops(&cfg, &WendlandC2::new(c.h, D::D), &body_moving),
+        }
+        self.times.interactions += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn run_loops<K: Kernel>(&mut self, cfg: &LoopConfig<D::V>, k: &K, body_moving: &[bool]) {
+        interaction::fluid_loop::<D, K>(
+            cfg, k, &self.grid, &self.fluid, &self.bound, &self.press_f, &self.press_b, body_moving, &mut self.fluid_out,
+        );
+        interaction::bound_loop::<D, K>(
+            cfg, k, &self.grid, &self.fluid, &self.bound, &self.press_f, &self.press_b, &mut self.bound_out,
+        );
+    }
+
+    /// The step size from the last interaction.
+    fn choose_dt(&self) -> Result<f64> {
+        let dt = match self.setup.numerics.time_step {
+            TimeStep::Fixed { dt } => dt,
+            TimeStep::Variable { cfl } => {
+                let h = self.consts.h;
+                let (fmax, vmax) = self
+                    .fluid_out
+                    .par_iter()
+                    .map(|o| (o.ace.length_squared(), o.visc))
+                    .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+                let vmax_b = self.bound_out.par_iter().map(|o| o.visc).reduce(|| 0.0, Real::max);
+                let fmax = (fmax as f64).sqrt();
+                let dt_f = if fmax > 0.0 { (h as f64 / fmax).sqrt() } else { f64::INFINITY };
+                let dt_cv = h as f64 / (self.consts.c0 as f64 + vmax.max(vmax_b) as f64);
+                cfl * dt_f.min(dt_cv)
+            }
+        };
+        if !(dt >= self.setup.numerics.dt_min) {
+            return Err(self.fail(FailureKind::TimeStepCollapsed { dt, min: self.setup.numerics.dt_min }));
+        }
+        Ok(dt)
+    }
+
+    /// Shifting displacement of fluid particle `i` for a step `dt` (m), Lind et al. (2012):
+    /// `dr = -A h |u| dt grad C`, scaled by the free-surface factor (Mokos 2014): zero where
+    /// div r < A_FST, a linear ramp (div r - A_FST)/(A_FSM - A_FST) up to the bulk value A_FSM.
+    fn shift_of(&self, i: usize, dt: f64, a_coef: Real, afst: Real, afsm: Real) -> D::V {
+        let o = &self.fluid_out[i];
+        let fsc = if o.divr < afst {
+            0.0
+        } else if o.divr < afsm {
+            (o.divr - afst) / (afsm - afst)
+        } else {
+            1.0
+        };
+        let speed = self.fluid.vel[i].length_squared().sqrt();
+        o.gradc * (-a_coef * self.consts.h * speed * dt as Real * fsc)
+    }
+
+    fn shifting_constants(&self) -> Option<(Real, Real, Real)> {
+        let s = &self.setup.physics.shifting;
+        if s.mode == ShiftingMode::None {
+            return None;
+        }
+        let (dfst, dfsm) = if D::D == 3 { (2.75, 3.0) } else { (1.5, 2.0) };
+        Some((
+            s.coefficient as Real,
+            s.free_surface_threshold.unwrap_or(dfst) as Real,
+            s.free_surface_bulk.unwrap_or(dfsm) as Real,
+        ))
+    }
+
+    fn step_verlet(&mut self, euler_every: u32) -> Result<()> {
+        self.interact()?;
+        let t0 = Instant::now();
+        let dt = self.choose_dt()?;
+        self.accumulate_loads();
+        let euler = euler_every > 0 && (self.clock.step + 1) % euler_every as u64 == 0;
+        let shift = self.shifting_constants();
+        let dtr = dt as Real;
+        let half_dt2 = 0.5 * dt * dt;
+        // Fluid.
+        let shifts: Vec<D::V> = match shift {
+            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
+            None => Vec::new(),
+        };
+        let out = &self.fluid_out;
+        let f = &mut self.fluid;
+        f.pos64
+            .par_iter_mut()
+            .zip(f.vel.par_iter_mut())
+            .zip(f.vel_prev.par_iter_mut())
+            .zip(f.rho.par_iter_mut())
+            .zip(f.rho_prev.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((((p, v), vp), r), rp))| {
+                let o = &out[i];
+                let mut dpos = D::widen(*v) * dt + D::widen(o.ace) * half_dt2;
+                if let Some(s) = shifts.get(i) {
+                    dpos += D::widen(*s);
+                }
+                *p += dpos;
+                let (vn, rn) = if euler {
+                    (*v + o.ace * dtr, *r + o.ar * dtr)
+                } else {
+                    (*vp + o.ace * (2.0 * dtr), *rp + o.ar * (2.0 * dtr))
+                };
+                *vp = *v;
+                *v = vn;
+                *rp = *r;
+                *r = rn;
+            });
+        self.integrate_boundary_density(|r, rp, ar| {
+            let rn = if euler { r + ar * dtr } else { rp + ar * 2.0 * dtr };
+            (rn, r)
+        });
+        self.move_bodies(dt);
+        self.finish_step(dt);
+        self.times.integration += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn step_symplectic(&mut self) -> Result<()> {
+        // Predictor: half step with the forces at n.
+        self.interact()?;
+        let t0 = Instant::now();
+        let dt = self.choose_dt()?;
+        self.accumulate_loads();
+        let half = 0.5 * dt;
+        let halfr = half as Real;
+        let out = &self.fluid_out;
+        let f = &mut self.fluid;
+        let start_pos: Vec<D::P> = f.pos64.clone();
+        f.pos64
+            .par_iter_mut()
+            .zip(f.vel.par_iter_mut())
+            .zip(f.vel_prev.par_iter_mut())
+            .zip(f.rho.par_iter_mut())
+            .zip(f.rho_prev.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((((p, v), vp), r), rp))| {
+                let o = &out[i];
+                *vp = *v;
+                *rp = *r;
+                *p += D::widen(*v) * half;
+                *v += o.ace * halfr;
+                *r += o.ar * halfr;
+            });
+        self.integrate_boundary_density(|r, _rp, ar| (r + ar * halfr, r));
+        self.move_bodies(half);
+        self.fluid.sync_positions();
+        self.bound.sync_positions();
+        self.times.integration += t0.elapsed().as_secs_f64();
+        // The predictor moved particles: the interaction re-sorts them, so carry the start
+        // positions along by original id.
+        let mut start_by_id = vec![D::P::ZERO; self.clock.next_id as usize];
+        for (i, id) in self.fluid.id.iter().enumerate() {
+            start_by_id[*id as usize] = start_pos[i];
+        }
+        // Corrector with the forces at n + 1/2.
+        self.interact()?;
+        let t1 = Instant::now();
+        let shift = self.shifting_constants();
+        let shifts: Vec<D::V> = match shift {
+            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
+            None => Vec::new(),
+        };
+        let dtr = dt as Real;
+        let out = &self.fluid_out;
+        let f = &mut self.fluid;
+        let ids = &f.id;
+        f.pos64
+            .par_iter_mut()
+            .zip(f.vel.par_iter_mut())
+            .zip(f.vel_prev.par_iter())
+            .zip(f.rho.par_iter_mut())
+            .zip(f.rho_prev.par_iter())
+            .enumerate()
+            .for_each(|(i, ((((p, v), vp), r), rp))| {
+                let o = &out[i];
+                let v_new = *vp + o.ace * dtr;
+                let eps = -(o.ar / *r) * dtr;
+                let r_new = *rp * (2.0 - eps) / (2.0 + eps);
+                let mut pn = start_by_id[ids[i] as usize] + D::widen(v_new + *vp) * half;
+                if let Some(s) = shifts.get(i) {
+                    pn += D::widen(*s);
+                }
+                *p = pn;
+                *v = v_new;
+                *r = r_new;
+            });
+        // Boundary density corrector from the start-of-step value.
+        self.integrate_boundary_density(|r, rp, ar| {
+            let eps = -(ar / r) * dtr;
+            (rp * (2.0 - eps) / (2.0 + eps), rp)
+        });
+        self.move_bodies(half);
+        self.finish_step(dt);
+        self.times.integration += t1.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Update boundary densities of the active boundary particles with `f(rho, rho_prev, ar)
+    /// -> (rho_new, rho_prev_new)`, never below rho0 (Crespo et al. 2007).
+    fn integrate_boundary_density(&mut self, f: impl Fn(Real, Real, Real) -> (Real, Real) + Sync) {
+        let rho0 = self.consts.rho0;
+        let na = self.grid.bound_active.min(self.bound_out.len());
+        let out = &self.bound_out;
+        let b = &mut self.bound;
+        b.rho[..na].par_iter_mut().zip(b.rho_prev[..na].par_iter_mut()).enumerate().for_each(|(i, (r, rp))| {
+            let (rn, rpn) = f(*r, *rp, out[i].ar);
+            *r = rn.max(rho0);
+            *rp = rpn.max(rho0);
+        });
+    }
+
+    /// Prescribed rigid motion of moving bodies over `dt`, exact rotation in f64.
+    fn move_bodies(&mut self, dt: f64) {
+        let bodies = &mut self.bodies;
+        let b = &mut self.bound;
+        for (i, p) in b.pos64.iter_mut().enumerate() {
+            let body = &bodies[b.body[i] as usize];
+            if body.kind != BodyMotionKind::Moving {
+                continue;
+            }
+            let a = p.to3();
+            let c = body.center;
+            let rel = [a[0] - c[0], a[1] - c[1], a[2] - c[2]];
+            let rot = rotate3(rel, body.axis, body.omega * dt);
+            let v = body.velocity;
+            *p = D::P::from3([
+                c[0] + rot[0] + v[0] * dt,
+                c[1] + rot[1] + v[1] * dt,
+                c[2] + rot[2] + v[2] * dt,
+            ]);
+        }
+        for body in bodies.iter_mut().filter(|b| b.kind == BodyMotionKind::Moving) {
+            body.angle += body.omega * dt;
+            for k in 0..3 {
+                body.center[k] += body.velocity[k] * dt;
+            }
+        }
+    }
+
+    /// Wrap periodic axes, refresh f32 positions, update SPS stresses, advance the clock.
+    fn finish_step(&mut self, dt: f64) {
+        let per = self.setup.periodicity;
+        for set in [&mut self.fluid, &mut self.bound] {
+            for k in 0..D::D {
+                if let Some((lo, hi)) = per.axes[k] {
+                    let l = hi - lo;
+                    for p in set.pos64.iter_mut() {
+                        let x = p.get(k);
+                        if x < lo || x >= hi {
+                            let w = x - l * ((x - lo) / l).floor();
+                            p.set(k, if w >= hi { lo } else { w });
+                        }
+                    }
+                }
+            }
+            set.sync_positions();
+        }
+        if let Viscosity::Laminar { sps: true, smagorinsky, blin, .. } = self.setup.physics.viscosity {
+            let dp = self.consts.dp;
+            let smag = (smagorinsky as Real * dp).powi(2);
+            let bl = blin as Real * dp * dp;
+            let out = &self.fluid_out;
+            // Only the fluid that was interacted keeps its order: out[i] matches fluid[i].
+            self.fluid.tau.par_iter_mut().enumerate().for_each(|(i, t)| {
+                *t = crate::equations::sps_dalrymple2006::tau_over_rho(&out[i].strain, smag, bl);
+            });
+        }
+        self.clock.time += dt;
+        self.clock.dt = dt;
+        self.clock.step += 1;
+    }
+
+    /// Sum force and torque of the fluid on each body from the boundary loop, sequentially in
+    /// particle order (deterministic).
+    fn accumulate_loads(&mut self) {
+        for b in self.bodies.iter_mut() {
+            b.force = [0.0; 3];
+            b.torque = [0.0; 3];
+        }
+        let m = self.consts.mass as f64;
+        for (i, o) in self.bound_out.iter().enumerate() {
+            let a = o.ace.to3();
+            if a == [0.0; 3] {
+                continue;
+            }
+            let body = &mut self.bodies[self.bound.body[i] as usize];
+            let f = [a[0] as f64 * m, a[1] as f64 * m, a[2] as f64 * m];
+            let p = self.bound.pos64[i].to3();
+            let r = [p[0] - body.center[0], p[1] - body.center[1], p[2] - body.center[2]];
+            let t = cross3(r, f);
+            for k in 0..3 {
+                body.force[k] += f[k];
+                body.torque[k] += t[k];
+            }
+        }
+    }
+
+    /// Remove fluid particles that left the domain (periodic axes excepted).
+    fn remove_escaped(&mut self, events: &mut Vec<Event>) -> Result<()> {
+        let (lo, hi) = self.setup.domain;
+        let per = self.setup.periodicity;
+        let inside = |p: &D::P| {
+            (0..D::D).all(|k| per.axes[k].is_some() || (p.get(k) >= lo[k] && p.get(k) <= hi[k]))
+        };
+        let first_out = self.fluid.pos64.par_iter().position_first(|p| !inside(p));
+        let Some(first) = first_out else { return Ok(()) };
+        let keep: Vec<u32> = (0..self.fluid.len() as u32).filter(|&i| inside(&self.fluid.pos64[i as usize])).collect();
+        let count = self.fluid.len() - keep.len();
+        let first_particle = self.fluid.id[first];
+        // Keep the interaction outputs aligned with the particles they belong to.
+        let out: Vec<FluidOut<D>> = keep.iter().map(|&i| self.fluid_out[i as usize]).collect();
+        self.fluid.permute(&keep);
+        self.fluid_out = out;
+        self.clock.lost += count;
+        events.push(Event::ParticlesLost { time: self.clock.time, step: self.clock.step, count, first_particle });
+        let allowed = (self.setup.checks.max_lost_fraction * self.clock.initial_fluid as f64).floor() as usize;
+        if self.clock.lost > allowed {
+            return Err(self.fail(FailureKind::TooManyParticlesLost { lost: self.clock.lost, allowed }));
+        }
+        if self.fluid.is_empty() {
+            return Err(self.fail(FailureKind::NoFluid));
+        }
+        Ok(())
+    }
+
+    /// NaN/inf, density band and penetration checks on the fluid.
+    fn check_state(&self) -> Result<()> {
+        let f = &self.fluid;
+        let bad = (0..f.len()).into_par_iter().find_first(|&i| {
+            !f.rho[i].is_finite() || f.pos[i].to3().iter().chain(f.vel[i].to3().iter()).any(|x| !x.is_finite())
+        });
+        if let Some(i) = bad {
+            let quantity = if !f.rho[i].is_finite() {
+                "density"
+            } else if f.pos[i].to3().iter().any(|x| !x.is_finite()) {
+                "position"
+            } else {
+                "velocity"
+            };
+            return Err(self.fail(FailureKind::NonFinite { particle: f.id[i], quantity: quantity.into() }));
+        }
+        let rho0 = self.consts.rho0 as f64;
+        let [lo, hi] = self.setup.checks.density_band;
+        let (min, max) = (lo * rho0, hi * rho0);
+        if let Some(i) = f.rho.par_iter().position_first(|&r| (r as f64) < min || (r as f64) > max) {
+            return Err(self.fail(FailureKind::DensityOutOfBand { particle: f.id[i], density: f.rho[i] as f64, min, max }));
+        }
+        let frac = self.setup.checks.penetration_fraction;
+        if frac > 0.0 {
+            let thr = (frac * self.consts.dp as f64) as Real;
+            let thr2 = thr * thr;
+            if let Some(i) = self.fluid_out.par_iter().position_first(|o| o.min_bd2 < thr2) {
+                let o = &self.fluid_out[i];
+                let body = self
+                    .bound
+                    .body
+                    .get(o.nearest as usize)
+                    .and_then(|&b| self.bodies.get(b as usize))
+                    .map(|b| b.name.clone())
+                    .unwrap_or_default();
+                return Err(self.fail(FailureKind::BodyPenetrated {
+                    particle: f.id.get(i).copied().unwrap_or(0),
+                    body,
+                    distance: (o.min_bd2 as f64).sqrt(),
+                    threshold: thr as f64,
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// Total kinetic energy of the fluid (J; J/m in 2D).
+    pub fn kinetic_energy(&self) -> f64 {
+        let m = self.consts.mass as f64;
+        self.fluid.vel.iter().map(|v| 0.5 * m * v.length_squared() as f64).sum()
+    }
+
+    /// Angular momentum of the fluid about `c` (kg m^2/s; per metre in 2D), in f64.
+    pub fn fluid_angular_momentum(&self, c: [f64; 3]) -> [f64; 3] {
+        let m = self.consts.mass as f64;
+        let mut l = [0.0; 3];
+        for (p, v) in self.fluid.pos64.iter().zip(&self.fluid.vel) {
+            let a = p.to3();
+            let r = [a[0] - c[0], a[1] - c[1], a[2] - c[2]];
+            let vv = v.to3();
+            let t = cross3(r, [vv[0] as f64 * m, vv[1] as f64 * m, vv[2] as f64 * m]);
+            for k in 0..3 {
+                l[k] += t[k];
+            }
+        }
+        l
+    }
+
+    /// Per-particle pressure of the fluid (Pa), in storage order.
+    pub fn fluid_pressures(&self) -> Vec<Real> {
+        self.fluid.rho.iter().map(|&r| self.consts.pressure(r)).collect()
+    }
+
+    /// Sum of `T::N` strain components is unused outside SPS; exposed for diagnostics.
+    #[doc(hidden)]
+    pub fn sps_tau_components(&self) -> usize {
+        D::T::N
+    }
+}
