@@ -1,1 +1,5 @@
-//! I/O.
+//! Writers and readers. Writers take a `Write`; the caller owns files.
+
+pub mod checkpoint;
+pub mod csv;
+pub mod vtk;

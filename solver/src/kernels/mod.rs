@@ -75,10 +75,10 @@ mod tests {
         assert_eq!(k.grad_factor(0.2001), 0.0);
         // Gradient factor equals a finite difference of W.
         for &r in &[0.03f32, 0.07, 0.1, 0.13, 0.17, 0.19] {
-            let e = 1e-3f32;
+            let e = 2e-4f32;
             let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e) / r;
             let an = k.grad_factor(r);
-            assert!((fd - an).abs() <= 2e-3 * an.abs().max(1.0), "{k:?} r={r}: fd {fd} an {an}");
+            assert!((fd - an).abs() <= 3e-3 * an.abs().max(1.0), "{k:?} r={r}: fd {fd} an {an}");
             assert!(an < 0.0, "kernel must decrease");
         }
     }

@@ -1,1 +1,7 @@
-//! Measurements.
+//! Measurements on a simulation: kernel-interpolated probes, flow sections, body loads.
+
+mod probes;
+mod sections;
+
+pub use probes::{probe, ProbeValue};
+pub use sections::{section, Section, SectionShape, SectionValue};

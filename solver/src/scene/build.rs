@@ -1,0 +1,163 @@
+//! Turning a [`Scene`] into a running simulation: particles on the lattice, bodies, setup.
+
+use std::collections::HashSet;
+
+use super::description::{PartSpec, Scene};
+use super::dynamic::AnySimulation;
+use crate::error::{Result, SolverError};
+use crate::geometry::shapes::{tank_walls, Lattice, Region};
+use crate::math::{Dim, D2, D3};
+use crate::neighbours::Periodicity;
+use crate::params::{Numerics, Physics};
+use crate::simulation::{Setup, Simulation};
+
+impl Scene {
+    /// The solver setup described by this scene.
+    pub fn setup(&self) -> Setup {
+        let p = &self.physics;
+        let n = &self.numerics;
+        let d = &self.domain;
+        let per = |a: Option<[f64; 2]>| a.map(|[lo, hi]| (lo, hi));
+        Setup {
+            physics: Physics {
+                rho0: p.rho0,
+                gamma: p.gamma,
+                gravity: p.gravity,
+                speed_ref: p.speed_ref,
+                coefsound: p.coefsound,
+                c0: p.c0,
+                viscosity: p.viscosity,
+                density_diffusion: p.density_diffusion,
+                shifting: p.shifting,
+                background_pressure: p.background_pressure,
+            },
+            numerics: Numerics {
+                dp: n.dp,
+                coefh: n.coefh,
+                kernel: n.kernel,
+                integrator: n.integrator,
+                time_step: n.time_step,
+                dt_min: n.dt_min,
+            },
+            checks: (&self.checks).into(),
+            periodicity: Periodicity { axes: [per(d.periodic_x), per(d.periodic_y), per(d.periodic_z)] },
+            domain: (d.lo, d.hi),
+        }
+    }
+
+    /// The particle lattice of this scene.
+    pub fn lattice(&self) -> Lattice {
+        Lattice { origin: self.domain.lattice_origin, dp: self.numerics.dp, dim: self.scene.dimensions }
+    }
+
+    fn part_nodes(&self, body: usize, part: usize, spec: &PartSpec, lat: &Lattice) -> Result<Vec<[i64; 3]>> {
+        Ok(match spec {
+            PartSpec::TankWalls { lo, hi, layers, open } => tank_walls(lat, *lo, *hi, *layers, open),
+            PartSpec::Solid { shapes, minus } => Region { shapes: shapes.clone(), minus: minus.clone() }.fill(lat),
+            PartSpec::Shell { shapes, minus, layers } => {
+                Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)
+            }
+            PartSpec::Mesh { path, scale, rotate_deg, translate, layers, slice_point, slice_normal, slice_x } => {
+                use crate::geometry::lattice as gl;
+                use crate::geometry::mesh::TriMesh;
+                let full = self.base_dir.join(path);
+                let mesh = TriMesh::load(&full)?.transformed(*scale, *rotate_deg, *translate);
+                if lat.dim == 2 {
+                    let field = format!("bodies[{body}].parts[{part}]");
+                    let missing = |what: &str| SolverError::SceneValue {
+                        file: self.file.clone(),
+                        field: format!("{field}.{what}"),
+                        value: "missing".into(),
+                        allowed: "a 2D scene slices meshes: give slice_point, slice_normal and slice_x".into(),
+                    };
+                    let pt = slice_point.ok_or_else(|| missing("slice_point"))?;
+                    let nrm = slice_normal.ok_or_else(|| missing("slice_normal"))?;
+                    let ax = slice_x.ok_or_else(|| missing("slice_x"))?;
+                    let segs = gl::slice_mesh_2d(&mesh, pt, nrm, ax);
+                    gl::segments_to_points(&segs, [lat.origin[0], lat.origin[1]], lat.dp)
+                } else {
+                    let index = mesh.index();
+                    gl::mesh_surface_points(&index, &mesh, lat.origin, lat.dp, *layers, gl::Side::Inside)
+                }
+            }
+        })
+    }
+
+    /// Generate particles and bodies into a simulation of dimension `D`.
+    pub fn build_into<D: Dim>(&self) -> Result<Simulation<D>> {
+        let mut sim = Simulation::<D>::new(self.setup())?;
+        let lat = self.lattice();
+        let mut occupied: HashSet<[i64; 3]> = HashSet::new();
+        for (i, b) in self.bodies.iter().enumerate() {
+            let id = sim.add_body(&b.name, b.motion, b.center, b.axis)?;
+            let mut nodes = Vec::new();
+            for (j, part) in b.parts.iter().enumerate() {
+                for n in self.part_nodes(i, j, part, &lat)? {
+                    if occupied.insert(n) {
+                        nodes.push(n);
+                    }
+                }
+            }
+            if nodes.is_empty() {
+                return Err(SolverError::SceneValue {
+                    file: self.file.clone(),
+                    field: format!("bodies[{i}].parts"),
+                    value: b.name.clone(),
+                    allowed: "generate no particles at this dp: the body is thinner than the lattice".into(),
+                });
+            }
+            let pts: Vec<[f64; 3]> = nodes.iter().map(|n| lat.point(*n)).collect();
+            sim.add_boundary(id, &pts)?;
+        }
+        for (i, f) in self.fluid.iter().enumerate() {
+            let mut nodes: Vec<[i64; 3]> = if let Some(fl) = &f.flood {
+                let lo = lat.node(fl.lo);
+                let hi = lat.node(fl.hi);
+                crate::geometry::lattice::flood_fill(&occupied, lat.node(fl.seed), lo, hi, lat.dim)?
+            } else {
+                Vec::new()
+            };
+            if !f.shapes.is_empty() {
+                let region = Region { shapes: f.shapes.clone(), minus: f.minus.clone() };
+                if nodes.is_empty() {
+                    nodes = region.fill(&lat);
+                } else {
+                    nodes.retain(|n| region.sdf(lat.point(*n), lat.dim) <= 1e-6 * lat.dp);
+                }
+            }
+            let pts: Vec<[f64; 3]> = nodes.into_iter().filter(|n| occupied.insert(*n)).map(|n| lat.point(n)).collect();
+            if pts.is_empty() {
+                return Err(SolverError::SceneValue {
+                    file: self.file.clone(),
+                    field: format!("fluid[{i}]"),
+                    value: "region".into(),
+                    allowed: "generates no free lattice nodes: it is empty or fully covered by bodies".into(),
+                });
+            }
+            sim.add_fluid(&pts, f.velocity);
+        }
+        if let Some(z) = self.initial.hydrostatic_surface {
+            sim.set_hydrostatic_density(z);
+        }
+        self.apply_profiles(&mut sim, 0.0)?;
+        Ok(sim)
+    }
+
+    /// Set every scripted body motion for time `t` (s).
+    pub fn apply_profiles<D: Dim>(&self, sim: &mut Simulation<D>, t: f64) -> Result<()> {
+        for b in &self.bodies {
+            if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
+                sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Build the simulation a scene describes, in its dimension.
+pub fn build(scene: &Scene) -> Result<AnySimulation> {
+    Ok(match scene.scene.dimensions {
+        2 => Box::new(scene.build_into::<D2>()?),
+        _ => Box::new(scene.build_into::<D3>()?),
+    })
+}

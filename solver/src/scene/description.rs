@@ -1,0 +1,693 @@
+//! The scene schema and its validation.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SolverError};
+use crate::geometry::shapes::Shape;
+use crate::kernels::KernelKind;
+use crate::measure::{Section, SectionShape};
+use crate::params::{Checks, DensityDiffusion, Integrator, Shifting, TimeStep, Viscosity};
+
+/// A whole scene file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Identity.
+    pub scene: SceneMeta,
+    /// Numerical settings.
+    pub numerics: NumericsSpec,
+    /// Physical settings.
+    pub physics: PhysicsSpec,
+    /// Domain box and periodicity.
+    pub domain: DomainSpec,
+    /// Failure detection.
+    #[serde(default)]
+    pub checks: ChecksSpec,
+    /// Initial conditions.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// Boundary bodies, generated in order.
+    #[serde(default)]
+    pub bodies: Vec<BodySpec>,
+    /// Fluid regions, filled after the bodies on the free lattice nodes.
+    #[serde(default)]
+    pub fluid: Vec<FluidSpec>,
+    /// Point probes.
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+    /// Flow sections.
+    #[serde(default)]
+    pub sections: Vec<Section>,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Run length.
+    #[serde(default)]
+    pub run: RunSpec,
+    /// Directory of the scene file (for relative mesh paths); not part of the file.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// Name of the scene file for error messages; not part of the file.
+    #[serde(skip)]
+    pub file: String,
+}
+
+/// `[scene]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneMeta {
+    /// Short name (used for output file names).
+    pub name: String,
+    /// 2 or 3.
+    pub dimensions: usize,
+    /// Free text: what the scene is for and why its resolution was chosen.
+    #[serde(default)]
+    pub description: String,
+}
+
+/// `[numerics]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsSpec {
+    /// Particle spacing (m), > 0.
+    pub dp: f64,
+    /// h = coefh sqrt(D) dp, in [0.5, 3]; default 1.
+    #[serde(default = "one")]
+    pub coefh: f64,
+    /// `cubic_spline` or `wendland_c2`; default cubic_spline.
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelKind,
+    /// `{ scheme = "verlet", euler_every = 40 }` or `{ scheme = "symplectic" }`.
+    #[serde(default = "default_integrator")]
+    pub integrator: Integrator,
+    /// `{ mode = "variable", cfl = 0.2 }` or `{ mode = "fixed", dt = ... }`.
+    #[serde(default = "default_time_step")]
+    pub time_step: TimeStep,
+    /// Smallest acceptable step (s); default 1e-9.
+    #[serde(default = "default_dt_min")]
+    pub dt_min: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_kernel() -> KernelKind {
+    KernelKind::CubicSpline
+}
+fn default_integrator() -> Integrator {
+    Integrator::Verlet { euler_every: 40 }
+}
+fn default_time_step() -> TimeStep {
+    TimeStep::Variable { cfl: 0.2 }
+}
+fn default_dt_min() -> f64 {
+    1e-9
+}
+
+/// `[physics]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsSpec {
+    /// Reference density (kg/m^3); default 1000.
+    #[serde(default = "default_rho0")]
+    pub rho0: f64,
+    /// Tait exponent; default 7.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Gravity (m/s^2); in 2D the y axis is vertical by convention.
+    pub gravity: [f64; 3],
+    /// Reference flow speed (m/s): sqrt(g H) for a dam break, blade tip speed for a pump.
+    pub speed_ref: f64,
+    /// c0 = coefsound * speed_ref; default 10.
+    #[serde(default = "default_coefsound")]
+    pub coefsound: f64,
+    /// Explicit sound speed (m/s), overriding coefsound.
+    #[serde(default)]
+    pub c0: Option<f64>,
+    /// Viscosity model.
+    pub viscosity: Viscosity,
+    /// Density diffusion; default none.
+    #[serde(default = "default_dd")]
+    pub density_diffusion: DensityDiffusion,
+    /// Shifting; default none.
+    #[serde(default)]
+    pub shifting: Shifting,
+    /// Background pressure (Pa); default 0.
+    #[serde(default)]
+    pub background_pressure: f64,
+}
+
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_gamma() -> f64 {
+    7.0
+}
+fn default_coefsound() -> f64 {
+    10.0
+}
+fn default_dd() -> DensityDiffusion {
+    DensityDiffusion::None
+}
+
+/// `[domain]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Lower corner (m): fluid below is removed and counted.
+    pub lo: [f64; 3],
+    /// Upper corner (m).
+    pub hi: [f64; 3],
+    /// Periodic in x over `[lo, hi]`.
+    #[serde(default)]
+    pub periodic_x: Option<[f64; 2]>,
+    /// Periodic in y.
+    #[serde(default)]
+    pub periodic_y: Option<[f64; 2]>,
+    /// Periodic in z.
+    #[serde(default)]
+    pub periodic_z: Option<[f64; 2]>,
+    /// Lattice origin (m); default the domain's lower corner... rounded: default [0, 0, 0].
+    #[serde(default)]
+    pub lattice_origin: [f64; 3],
+}
+
+/// `[checks]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChecksSpec {
+    /// Density band as a ratio of rho0; default [0.5, 2.0].
+    #[serde(default = "default_band")]
+    pub density_band: [f64; 2],
+    /// Penetration threshold as a fraction of dp; default 0.1 (0 disables).
+    #[serde(default = "default_pen")]
+    pub penetration_fraction: f64,
+    /// Largest fraction of fluid that may leave the domain; default 0.05.
+    #[serde(default = "default_lost")]
+    pub max_lost_fraction: f64,
+}
+
+fn default_band() -> [f64; 2] {
+    [0.5, 2.0]
+}
+fn default_pen() -> f64 {
+    0.1
+}
+fn default_lost() -> f64 {
+    0.05
+}
+
+impl Default for ChecksSpec {
+    fn default() -> Self {
+        Self { density_band: default_band(), penetration_fraction: default_pen(), max_lost_fraction: default_lost() }
+    }
+}
+
+impl From<&ChecksSpec> for Checks {
+    fn from(c: &ChecksSpec) -> Self {
+        Checks {
+            density_band: c.density_band,
+            penetration_fraction: c.penetration_fraction,
+            max_lost_fraction: c.max_lost_fraction,
+        }
+    }
+}
+
+/// `[initial]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Start with the hydrostatic density of a free surface at this height (m, along -g).
+    #[serde(default)]
+    pub hydrostatic_surface: Option<f64>,
+}
+
+/// One part of a body's boundary particles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PartSpec {
+    /// Walls of a box tank, `layers` thick inside `[lo, hi]`, faces in `open` left out.
+    TankWalls {
+        /// Lower corner (m).
+        lo: [f64; 3],
+        /// Upper corner (m).
+        hi: [f64; 3],
+        /// Wall thickness in particles (1-10); default 1.
+        #[serde(default = "one_usize")]
+        layers: usize,
+        /// Open faces: "-x", "+x", "-y", "+y", "-z", "+z".
+        #[serde(default)]
+        open: Vec<String>,
+    },
+    /// A solid region (all lattice nodes inside).
+    Solid {
+        /// Union of shapes.
+        shapes: Vec<Shape>,
+        /// Shapes removed.
+        #[serde(default)]
+        minus: Vec<Shape>,
+    },
+    /// A shell `layers` thick just inside the region's surface.
+    Shell {
+        /// Union of shapes.
+        shapes: Vec<Shape>,
+        /// Shapes removed.
+        #[serde(default)]
+        minus: Vec<Shape>,
+        /// Thickness in particles (1-10); default 1.
+        #[serde(default = "one_usize")]
+        layers: usize,
+    },
+    /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
+    Mesh {
+        /// Path, relative to the scene file.
+        path: PathBuf,
+        /// Scale factor applied first; default 1.
+        #[serde(default = "one")]
+        scale: f64,
+        /// Rotation about x, then y, then z (degrees).
+        #[serde(default)]
+        rotate_deg: [f64; 3],
+        /// Translation applied last (m).
+        #[serde(default)]
+        translate: [f64; 3],
+        /// Wall thickness in particles (1-10); default 1.
+        #[serde(default = "one_usize")]
+        layers: usize,
+        /// In 2D: the mesh is sliced by the plane through this point with normal
+        /// `slice_normal`, `slice_x` giving the 2D x direction.
+        #[serde(default)]
+        slice_point: Option<[f64; 3]>,
+        /// Normal of the slicing plane (2D only).
+        #[serde(default)]
+        slice_normal: Option<[f64; 3]>,
+        /// In-plane x direction of the slice (2D only).
+        #[serde(default)]
+        slice_x: Option<[f64; 3]>,
+    },
+}
+
+fn one_usize() -> usize {
+    1
+}
+
+/// `[[bodies]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Unique name.
+    pub name: String,
+    /// `fixed` or `moving`.
+    pub motion: crate::bodies::BodyMotionKind,
+    /// Rotation centre / torque reference point (m).
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// Rotation axis (3D); 2D always +z.
+    #[serde(default = "z_axis")]
+    pub axis: [f64; 3],
+    /// The particles.
+    pub parts: Vec<PartSpec>,
+    /// Scripted motion (moving bodies).
+    #[serde(default)]
+    pub profile: Option<MotionProfile>,
+}
+
+fn z_axis() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+/// A scripted motion: piecewise-linear speed in rpm about the body's axis, and a constant
+/// translation velocity.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionProfile {
+    /// `[[t (s), rpm], ...]`, times increasing; held constant after the last point.
+    #[serde(default)]
+    pub rpm: Vec<[f64; 2]>,
+    /// Translation velocity (m/s).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+}
+
+impl MotionProfile {
+    /// Angular velocity (rad/s) at time `t`.
+    pub fn omega_at(&self, t: f64) -> f64 {
+        rpm_to_rad_s(piecewise_linear(&self.rpm, t))
+    }
+}
+
+/// rpm to rad/s.
+pub fn rpm_to_rad_s(rpm: f64) -> f64 {
+    rpm * 2.0 * std::f64::consts::PI / 60.0
+}
+
+/// Linear interpolation in a table of `[x, y]` rows (constant beyond the ends; 0 if empty).
+pub fn piecewise_linear(table: &[[f64; 2]], t: f64) -> f64 {
+    let Some(first) = table.first() else { return 0.0 };
+    if t <= first[0] {
+        return first[1];
+    }
+    for w in table.windows(2) {
+        let ([t0, y0], [t1, y1]) = (w[0], w[1]);
+        if t <= t1 {
+            return if t1 > t0 { y0 + (y1 - y0) * (t - t0) / (t1 - t0) } else { y1 };
+        }
+    }
+    table.last().map(|r| r[1]).unwrap_or(0.0)
+}
+
+/// `[[fluid]]`: a region filled with fluid on the free lattice nodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Union of shapes (omit with `flood`).
+    #[serde(default)]
+    pub shapes: Vec<Shape>,
+    /// Shapes removed.
+    #[serde(default)]
+    pub minus: Vec<Shape>,
+    /// Flood fill from a seed point over free lattice nodes, limited to a box (for regions
+    /// bounded by meshes).
+    #[serde(default)]
+    pub flood: Option<FloodSpec>,
+    /// Initial velocity (m/s).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+}
+
+/// Flood-fill settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FloodSpec {
+    /// Seed point (m): must be in free space.
+    pub seed: [f64; 3],
+    /// Limiting box lower corner (m).
+    pub lo: [f64; 3],
+    /// Limiting box upper corner (m).
+    pub hi: [f64; 3],
+}
+
+/// `[[probes]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Name.
+    pub name: String,
+    /// Point (m).
+    pub point: [f64; 3],
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output directory, relative to the working directory; default `out/<scene name>`.
+    #[serde(default)]
+    pub dir: Option<PathBuf>,
+    /// Particle snapshot (VTK) interval (s); 0 = none (default).
+    #[serde(default)]
+    pub snapshot_every: f64,
+    /// Measurement time-series (CSV) interval (s); default 0.001.
+    #[serde(default = "default_series")]
+    pub series_every: f64,
+    /// Checkpoint interval (s); 0 = none (default).
+    #[serde(default)]
+    pub checkpoint_every: f64,
+}
+
+fn default_series() -> f64 {
+    1e-3
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { dir: None, snapshot_every: 0.0, series_every: default_series(), checkpoint_every: 0.0 }
+    }
+}
+
+/// `[run]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Simulated end time (s); default 1.
+    #[serde(default = "one")]
+    pub end_time: f64,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        Self { end_time: 1.0 }
+    }
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn err(&self, field: &str, value: impl std::fmt::Display, allowed: &str) -> SolverError {
+        SolverError::SceneValue {
+            file: self.file.to_string(),
+            field: field.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    /// `lo < v <= hi` (open below) or `lo <= v <= hi`.
+    fn range(&self, field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<()> {
+        let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
+        if ok {
+            Ok(())
+        } else {
+            let b = if open_lo { "(" } else { "[" };
+            Err(self.err(field, v, &format!("must be in {b}{lo}, {hi}]")))
+        }
+    }
+
+    fn finite3(&self, field: &str, v: [f64; 3]) -> Result<()> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(self.err(field, format!("{v:?}"), "must be finite"))
+        }
+    }
+}
+
+impl Scene {
+    /// Parse a scene from TOML text. `file` names it in errors; `base_dir` resolves mesh paths.
+    pub fn from_toml(text: &str, file: &str, base_dir: &Path) -> Result<Scene> {
+        let mut s: Scene =
+            toml::from_str(text).map_err(|e| SolverError::SceneSyntax { file: file.to_string(), message: e.to_string() })?;
+        s.base_dir = base_dir.to_path_buf();
+        s.file = file.to_string();
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Read and parse a scene file.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scene::from_toml(&text, &path.display().to_string(), &base)
+    }
+
+    /// Serialise back to TOML (what the node stores as MCAP metadata).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Check every value against its allowed range.
+    pub fn validate(&self) -> Result<()> {
+        let c = Checker { file: &self.file };
+        let d = self.scene.dimensions;
+        if d != 2 && d != 3 {
+            return Err(c.err("scene.dimensions", d, "must be 2 or 3"));
+        }
+        let n = &self.numerics;
+        c.range("numerics.dp", n.dp, 0.0, 10.0, true)?;
+        c.range("numerics.coefh", n.coefh, 0.5, 3.0, false)?;
+        match n.time_step {
+            TimeStep::Variable { cfl } => c.range("numerics.time_step.cfl", cfl, 0.0, 1.0, true)?,
+            TimeStep::Fixed { dt } => c.range("numerics.time_step.dt", dt, 0.0, 1.0, true)?,
+        }
+        if let Integrator::Verlet { euler_every } = n.integrator {
+            if euler_every == 0 {
+                return Err(c.err("numerics.integrator.euler_every", 0, "must be >= 1"));
+            }
+        }
+        c.range("numerics.dt_min", n.dt_min, 0.0, 1.0, false)?;
+        let p = &self.physics;
+        c.range("physics.rho0", p.rho0, 0.0, 1e5, true)?;
+        c.range("physics.gamma", p.gamma, 1.0, 10.0, false)?;
+        c.finite3("physics.gravity", p.gravity)?;
+        c.range("physics.speed_ref", p.speed_ref, 0.0, 1e4, true)?;
+        c.range("physics.coefsound", p.coefsound, 1.0, 1000.0, false)?;
+        if let Some(c0) = p.c0 {
+            c.range("physics.c0", c0, 0.0, 1e5, true)?;
+        }
+        c.range("physics.background_pressure", p.background_pressure, 0.0, 1e9, false)?;
+        match p.viscosity {
+            Viscosity::Artificial { alpha } => c.range("physics.viscosity.alpha", alpha, 0.0, 10.0, false)?,
+            Viscosity::Laminar { nu, smagorinsky, blin, .. } => {
+                c.range("physics.viscosity.nu", nu, 0.0, 10.0, false)?;
+                c.range("physics.viscosity.smagorinsky", smagorinsky, 0.0, 1.0, false)?;
+                c.range("physics.viscosity.blin", blin, 0.0, 1.0, false)?;
+            }
+        }
+        match p.density_diffusion {
+            DensityDiffusion::None => {}
+            DensityDiffusion::Molteni2009 { delta } | DensityDiffusion::Fourtakas2019 { delta } => {
+                c.range("physics.density_diffusion.delta", delta, 0.0, 1.0, false)?
+            }
+        }
+        c.range("physics.shifting.coefficient", p.shifting.coefficient, 1.0, 6.0, false)?;
+        if let Some(v) = p.shifting.free_surface_threshold {
+            c.range("physics.shifting.free_surface_threshold", v, 0.0, 3.0, false)?;
+        }
+        if let Some(v) = p.shifting.free_surface_bulk {
+            c.range("physics.shifting.free_surface_bulk", v, 0.0, 3.0, true)?;
+        }
+        let dm = &self.domain;
+        c.finite3("domain.lo", dm.lo)?;
+        c.finite3("domain.hi", dm.hi)?;
+        for k in 0..d {
+            if dm.lo[k] >= dm.hi[k] {
+                return Err(c.err(&format!("domain.hi[{k}]"), dm.hi[k], &format!("must exceed domain.lo[{k}] = {}", dm.lo[k])));
+            }
+        }
+        for (name, per) in [("periodic_x", dm.periodic_x), ("periodic_y", dm.periodic_y), ("periodic_z", dm.periodic_z)] {
+            if let Some([a, b]) = per {
+                if !(a.is_finite() && b.is_finite() && a < b) {
+                    return Err(c.err(&format!("domain.{name}"), format!("[{a}, {b}]"), "must be [lo, hi] with lo < hi"));
+                }
+            }
+        }
+        let ch = &self.checks;
+        let [blo, bhi] = ch.density_band;
+        if !(blo > 0.0 && blo < 1.0 && bhi > 1.0 && bhi.is_finite()) {
+            return Err(c.err("checks.density_band", format!("[{blo}, {bhi}]"), "must be [min, max] with 0 < min < 1 < max"));
+        }
+        c.range("checks.penetration_fraction", ch.penetration_fraction, 0.0, 1.0, false)?;
+        c.range("checks.max_lost_fraction", ch.max_lost_fraction, 0.0, 1.0, false)?;
+        let mut names = std::collections::HashSet::new();
+        for (i, b) in self.bodies.iter().enumerate() {
+            if !names.insert(b.name.as_str()) {
+                return Err(c.err(&format!("bodies[{i}].name"), &b.name, "must be unique"));
+            }
+            c.finite3(&format!("bodies[{i}].center"), b.center)?;
+            for (j, part) in b.parts.iter().enumerate() {
+                let f = format!("bodies[{i}].parts[{j}]");
+                match part {
+                    PartSpec::TankWalls { layers, open, lo, hi } => {
+                        c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
+                        for o in open {
+                            if !["-x", "+x", "-y", "+y", "-z", "+z"].contains(&o.as_str()) {
+                                return Err(c.err(&format!("{f}.open"), o, "faces are \"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\""));
+                            }
+                        }
+                        for k in 0..d {
+                            if lo[k] >= hi[k] {
+                                return Err(c.err(&format!("{f}.hi[{k}]"), hi[k], "must exceed lo"));
+                            }
+                        }
+                    }
+                    PartSpec::Shell { layers, .. } => c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?,
+                    PartSpec::Solid { .. } => {}
+                    PartSpec::Mesh { path, layers, scale, .. } => {
+                        c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
+                        c.range(&format!("{f}.scale"), *scale, 0.0, 1e6, true)?;
+                        let full = self.base_dir.join(path);
+                        if !full.is_file() {
+                            return Err(c.err(&format!("{f}.path"), full.display(), "file not found"));
+                        }
+                    }
+                }
+                if let PartSpec::Solid { shapes, minus } | PartSpec::Shell { shapes, minus, .. } = part {
+                    for (k, s) in shapes.iter().chain(minus).enumerate() {
+                        check_shape(&c, &format!("{f}.shapes[{k}]"), s)?;
+                    }
+                }
+            }
+            if let Some(pr) = &b.profile {
+                if b.motion == crate::bodies::BodyMotionKind::Fixed {
+                    return Err(c.err(&format!("bodies[{i}].profile"), "set", "only moving bodies take a profile"));
+                }
+                for (k, w) in pr.rpm.windows(2).enumerate() {
+                    if !(w[1][0] >= w[0][0]) {
+                        return Err(c.err(&format!("bodies[{i}].profile.rpm[{}]", k + 1), w[1][0], "times must increase"));
+                    }
+                }
+                for (k, r) in pr.rpm.iter().enumerate() {
+                    if !(r[0].is_finite() && r[1].is_finite() && r[1].abs() <= 1e6) {
+                        return Err(c.err(&format!("bodies[{i}].profile.rpm[{k}]"), format!("{r:?}"), "must be finite, |rpm| <= 1e6"));
+                    }
+                }
+                c.finite3(&format!("bodies[{i}].profile.velocity"), pr.velocity)?;
+            }
+        }
+        if self.fluid.is_empty() {
+            return Err(c.err("fluid", "[]", "a scene needs at least one [[fluid]] region"));
+        }
+        for (i, f) in self.fluid.iter().enumerate() {
+            if f.shapes.is_empty() && f.flood.is_none() {
+                return Err(c.err(&format!("fluid[{i}]"), "{}", "needs `shapes` or `flood`"));
+            }
+            for (k, s) in f.shapes.iter().chain(&f.minus).enumerate() {
+                check_shape(&c, &format!("fluid[{i}].shapes[{k}]"), s)?;
+            }
+            c.finite3(&format!("fluid[{i}].velocity"), f.velocity)?;
+        }
+        for (i, s) in self.sections.iter().enumerate() {
+            let nn = s.normal.iter().map(|x| x * x).sum::<f64>();
+            if !(nn > 0.0 && nn.is_finite()) {
+                return Err(c.err(&format!("sections[{i}].normal"), format!("{:?}", s.normal), "must be a non-zero vector"));
+            }
+            match s.outline {
+                SectionShape::Disc { radius } => c.range(&format!("sections[{i}].radius"), radius, 0.0, 1e3, true)?,
+                SectionShape::Rectangle { half_u, half_v, .. } => {
+                    c.range(&format!("sections[{i}].half_u"), half_u, 0.0, 1e3, true)?;
+                    if d == 3 {
+                        c.range(&format!("sections[{i}].half_v"), half_v, 0.0, 1e3, true)?;
+                    }
+                }
+            }
+            if let Some(t) = s.thickness {
+                c.range(&format!("sections[{i}].thickness"), t, 0.0, 1e3, true)?;
+            }
+        }
+        let o = &self.output;
+        c.range("output.snapshot_every", o.snapshot_every, 0.0, 1e6, false)?;
+        c.range("output.series_every", o.series_every, 0.0, 1e6, false)?;
+        c.range("output.checkpoint_every", o.checkpoint_every, 0.0, 1e6, false)?;
+        c.range("run.end_time", self.run.end_time, 0.0, 1e6, false)?;
+        Ok(())
+    }
+}
+
+fn check_shape(c: &Checker<'_>, f: &str, s: &Shape) -> Result<()> {
+    match *s {
+        Shape::Box { lo, hi } => {
+            c.finite3(&format!("{f}.lo"), lo)?;
+            c.finite3(&format!("{f}.hi"), hi)?;
+            for k in 0..3 {
+                if lo[k] > hi[k] {
+                    return Err(c.err(&format!("{f}.hi[{k}]"), hi[k], "must not be below lo"));
+                }
+            }
+        }
+        Shape::Cylinder { radius, length, .. } => {
+            c.range(&format!("{f}.radius"), radius, 0.0, 1e3, true)?;
+            c.range(&format!("{f}.length"), length, 0.0, 1e3, false)?;
+        }
+        Shape::Annulus { inner, outer, length, .. } => {
+            c.range(&format!("{f}.inner"), inner, 0.0, 1e3, false)?;
+            c.range(&format!("{f}.outer"), outer, inner, 1e3, true)?;
+            c.range(&format!("{f}.length"), length, 0.0, 1e3, false)?;
+        }
+        Shape::Sphere { radius, .. } => c.range(&format!("{f}.radius"), radius, 0.0, 1e3, true)?,
+    }
+    Ok(())
+}

@@ -1,0 +1,131 @@
+//! Dimension-erased access to a simulation, for callers that pick 2D or 3D at run time (the
+//! node, the CLI). Hot loops stay monomorphised inside; only this outer layer is `dyn`.
+
+use std::io::Write;
+
+use crate::bodies::Body;
+use crate::error::Result;
+use crate::math::Dim;
+use crate::measure::{ProbeValue, Section, SectionValue};
+use crate::particles::ParticleSet;
+use crate::simulation::{BodyId, PhaseTimes, Setup, Simulation, StepInfo};
+
+/// A simulation of either dimension.
+pub type AnySimulation = Box<dyn DynSimulation>;
+
+/// What callers outside the solver need, object-safe.
+pub trait DynSimulation: Send {
+    /// 2 or 3.
+    fn dim(&self) -> usize;
+    /// The setup.
+    fn setup(&self) -> &Setup;
+    /// Advance one step.
+    fn step(&mut self) -> Result<StepInfo>;
+    /// Simulated time (s).
+    fn time(&self) -> f64;
+    /// Steps taken.
+    fn step_count(&self) -> u64;
+    /// Last step (s).
+    fn dt(&self) -> f64;
+    /// Bodies with their loads.
+    fn bodies(&self) -> &[Body];
+    /// Body by name.
+    fn body_id(&self, name: &str) -> Option<BodyId>;
+    /// Prescribe motion (rad/s about the body axis, m/s).
+    fn set_body_motion(&mut self, body: BodyId, omega: f64, velocity: [f64; 3]) -> Result<()>;
+    /// Interpolate at a point.
+    fn probe(&self, point: [f64; 3]) -> ProbeValue;
+    /// Evaluate a section.
+    fn section(&self, s: &Section) -> SectionValue;
+    /// Fluid particle count.
+    fn fluid_count(&self) -> usize;
+    /// Boundary particle count.
+    fn boundary_count(&self) -> usize;
+    /// Fluid particles lost so far.
+    fn particles_lost(&self) -> usize;
+    /// Phase timings.
+    fn phase_times(&self) -> PhaseTimes;
+    /// Mean neighbours per fluid particle.
+    fn mean_neighbours(&self) -> f64;
+    /// Bytes of particle storage per particle.
+    fn bytes_per_particle(&self) -> usize;
+    /// Fluid kinetic energy (J).
+    fn kinetic_energy(&self) -> f64;
+    /// Write a VTK snapshot (legacy binary polydata) of all particles.
+    fn write_vtk(&self, w: &mut dyn Write) -> std::io::Result<()>;
+    /// Write a checkpoint.
+    fn write_checkpoint(&self, w: &mut dyn Write) -> std::io::Result<()>;
+    /// Replace the state with a checkpoint's (same scene).
+    fn read_checkpoint(&mut self, bytes: &[u8], path: &std::path::Path) -> Result<()>;
+    /// Fingerprint of the full state (for determinism checks).
+    fn state_hash(&self) -> u64;
+}
+
+impl<D: Dim> DynSimulation for Simulation<D> {
+    fn dim(&self) -> usize {
+        D::D
+    }
+    fn setup(&self) -> &Setup {
+        Simulation::setup(self)
+    }
+    fn step(&mut self) -> Result<StepInfo> {
+        Simulation::step(self)
+    }
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+    fn step_count(&self) -> u64 {
+        Simulation::step_count(self)
+    }
+    fn dt(&self) -> f64 {
+        Simulation::dt(self)
+    }
+    fn bodies(&self) -> &[Body] {
+        Simulation::bodies(self)
+    }
+    fn body_id(&self, name: &str) -> Option<BodyId> {
+        Simulation::body_id(self, name)
+    }
+    fn set_body_motion(&mut self, body: BodyId, omega: f64, velocity: [f64; 3]) -> Result<()> {
+        Simulation::set_body_motion(self, body, omega, velocity)
+    }
+    fn probe(&self, point: [f64; 3]) -> ProbeValue {
+        crate::measure::probe(self, point)
+    }
+    fn section(&self, s: &Section) -> SectionValue {
+        crate::measure::section(self, s)
+    }
+    fn fluid_count(&self) -> usize {
+        self.fluid().len()
+    }
+    fn boundary_count(&self) -> usize {
+        self.boundary().len()
+    }
+    fn particles_lost(&self) -> usize {
+        Simulation::particles_lost(self)
+    }
+    fn phase_times(&self) -> PhaseTimes {
+        Simulation::phase_times(self)
+    }
+    fn mean_neighbours(&self) -> f64 {
+        Simulation::mean_neighbours(self)
+    }
+    fn bytes_per_particle(&self) -> usize {
+        ParticleSet::<D>::bytes_per_particle()
+    }
+    fn kinetic_energy(&self) -> f64 {
+        Simulation::kinetic_energy(self)
+    }
+    fn write_vtk(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        crate::io::vtk::write_particles(self, w)
+    }
+    fn write_checkpoint(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        crate::io::checkpoint::write(self, w)
+    }
+    fn read_checkpoint(&mut self, bytes: &[u8], path: &std::path::Path) -> Result<()> {
+        crate::io::checkpoint::read_into(self, bytes, path)
+    }
+    fn state_hash(&self) -> u64 {
+        crate::io::checkpoint::state_hash(self)
+    }
+}
