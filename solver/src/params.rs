@@ -31,6 +31,12 @@ pub enum Viscosity {
         /// Blin constant C_I (-), default 0.0066.
         #[serde(default = "default_ci")]
         blin: f64,
+        /// No-slip walls for the viscous term (Adami, Hu & Adams 2012): a boundary particle
+        /// enters the viscous sums with the ghost velocity `2 v_wall - v~`, where `v~` is the
+        /// Shepard average of the fluid velocity around it, instead of its own velocity
+        /// (plain DBC, the default, lets the fluid slip by about one spacing).
+        #[serde(default)]
+        no_slip: bool,
     },
 }
 
@@ -206,6 +212,11 @@ pub struct Numerics {
     pub time_step: TimeStep,
     /// Smallest acceptable step (s): below it the run fails (default 1e-9).
     pub dt_min: f64,
+    /// eta^2 / h^2 in the singularity guard `r^2 + eta^2` of the viscous and diffusive terms
+    /// (-), default 0.01 (the paper, DualSPHysics). It lowers the laminar viscous Laplacian by
+    /// about `eta2_coef * |int F dV| / D` (1.75 % for Wendland in 2D); Morris et al. (1997)
+    /// used 1e-4.
+    pub eta2_coef: f64,
 }
 
 impl Default for Numerics {
@@ -217,6 +228,7 @@ impl Default for Numerics {
             integrator: Integrator::Verlet { euler_every: 40 },
             time_step: TimeStep::Variable { cfl: 0.2 },
             dt_min: 1e-9,
+            eta2_coef: 0.01,
         }
     }
 }
@@ -262,7 +274,7 @@ pub struct Constants {
     pub b: f32,
     /// gamma.
     pub gamma: f32,
-    /// eta^2 = 0.01 h^2 (m^2).
+    /// eta^2 = eta2_coef h^2 (m^2).
     pub eta2: f32,
     /// Background pressure (Pa).
     pub p_background: f32,
@@ -285,7 +297,7 @@ impl Constants {
             c0: c0 as f32,
             b: (c0 * c0 * rho0 / physics.gamma) as f32,
             gamma: physics.gamma as f32,
-            eta2: (0.01 * h * h) as f32,
+            eta2: (numerics.eta2_coef * h * h) as f32,
             p_background: physics.background_pressure as f32,
         }
     }

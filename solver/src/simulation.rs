@@ -88,6 +88,7 @@ pub struct Simulation<D: Dim> {
     bound_out: Vec<BoundOut<D>>,
     press_f: Vec<Real>,
     press_b: Vec<Real>,
+    ghost_vel: Vec<D::V>,
     times: PhaseTimes,
 }
 
@@ -115,6 +116,7 @@ impl<D: Dim> Simulation<D> {
             bound_out: Vec::new(),
             press_f: Vec::new(),
             press_b: Vec::new(),
+            ghost_vel: Vec::new(),
             times: PhaseTimes::default(),
         })
     }
@@ -313,6 +315,7 @@ impl<D: Dim> Simulation<D> {
             Viscosity::Artificial { alpha } => (LoopViscosity::Artificial((alpha as Real) * c.c0 * c.h), false),
             Viscosity::Laminar { nu, sps, .. } => (LoopViscosity::Laminar(4.0 * nu as Real * c.mass), sps),
         };
+        let no_slip = matches!(p.viscosity, Viscosity::Laminar { no_slip: true, .. });
         let delta = match p.density_diffusion {
             DensityDiffusion::None => LoopDelta::None,
             DensityDiffusion::Molteni2009 { delta } => LoopDelta::Molteni(2.0 * delta as Real * c.h * c.c0 * c.mass),
@@ -336,6 +339,7 @@ impl<D: Dim> Simulation<D> {
             shift_fixed: mode == ShiftingMode::Full,
             shift_moving: matches!(mode, ShiftingMode::Full | ShiftingMode::IgnoreFixed),
             track_nearest: self.setup.checks.penetration_fraction > 0.0,
+            no_slip,
         }
     }
 
@@ -370,11 +374,32 @@ impl<D: Dim> Simulation<D> {
     }
 
     fn run_loops<K: Kernel>(&mut self, cfg: &LoopConfig<D::V>, k: &K, body_moving: &[bool]) {
+        if cfg.no_slip {
+            self.ghost_vel.resize(self.grid.bound_active, D::V::ZERO);
+            interaction::ghost_velocities::<D, K>(k, &self.grid, &self.fluid, &self.bound, &mut self.ghost_vel);
+        }
         interaction::fluid_loop::<D, K>(
-            cfg, k, &self.grid, &self.fluid, &self.bound, &self.press_f, &self.press_b, body_moving, &mut self.fluid_out,
+            cfg,
+            k,
+            &self.grid,
+            &self.fluid,
+            &self.bound,
+            &self.press_f,
+            &self.press_b,
+            &self.ghost_vel,
+            body_moving,
+            &mut self.fluid_out,
         );
         interaction::bound_loop::<D, K>(
-            cfg, k, &self.grid, &self.fluid, &self.bound, &self.press_f, &self.press_b, &mut self.bound_out,
+            cfg,
+            k,
+            &self.grid,
+            &self.fluid,
+            &self.bound,
+            &self.press_f,
+            &self.press_b,
+            &self.ghost_vel,
+            &mut self.bound_out,
         );
     }
 
@@ -393,7 +418,13 @@ impl<D: Dim> Simulation<D> {
                 let fmax = (fmax as f64).sqrt();
                 let dt_f = if fmax > 0.0 { (h as f64 / fmax).sqrt() } else { f64::INFINITY };
                 let dt_cv = h as f64 / (self.consts.c0 as f64 + vmax.max(vmax_b) as f64);
-                cfl * dt_f.min(dt_cv)
+                // Viscous diffusion limit (Morris, Fox & Zhu 1997, eq. 42): dt <= 0.125 h^2 / nu.
+                // The acoustic and force limits above ignore it; it governs at low Reynolds number.
+                let dt_nu = match self.setup.physics.viscosity {
+                    Viscosity::Laminar { nu, .. } if nu > 0.0 => 0.125 * (h as f64).powi(2) / nu,
+                    _ => f64::INFINITY,
+                };
+                (cfl * dt_f.min(dt_cv)).min(dt_nu)
             }
         };
         if !(dt >= self.setup.numerics.dt_min) {

@@ -54,6 +54,8 @@ pub(crate) struct LoopConfig<V> {
     pub shift_moving: bool,
     /// Track the nearest boundary particle (penetration check).
     pub track_nearest: bool,
+    /// Use ghost velocities of boundary particles in the viscous term.
+    pub no_slip: bool,
 }
 
 /// What the fluid loop produces per fluid particle.
@@ -100,6 +102,7 @@ fn pair_momentum<D: Dim>(
     r2: Real,
     grad: D::V,
     dv: D::V,
+    dv_visc: D::V,
     rho_a: Real,
     rho_b: Real,
     p_a: Real,
@@ -113,7 +116,7 @@ fn pair_momentum<D: Dim>(
     *ar += cfg.mass * dv.dot(grad);
     // Pressure: -sum_b m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab.
     let prs = cfg.mass * (p_a + p_b) / (rho_a * rho_b);
-    let dvdr = dv.dot(dr);
+    let dvdr = dv_visc.dot(dr);
     let mut f = -prs;
     match cfg.viscosity {
         LoopViscosity::Artificial(alpha_c0_h) => {
@@ -122,7 +125,7 @@ fn pair_momentum<D: Dim>(
         }
         LoopViscosity::Laminar(mass_4nu) => {
             *ace += grad * f;
-            *ace += dv * laminar_lo_shao2002::factor(mass_4nu, rdotgrad, r2, cfg.eta2, rho_a, rho_b);
+            *ace += dv_visc * laminar_lo_shao2002::factor(mass_4nu, rdotgrad, r2, cfg.eta2, rho_a, rho_b);
         }
     }
     let vt = (cfg.h * dvdr / (r2 + cfg.eta2)).abs();
@@ -142,6 +145,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
     bound: &ParticleSet<D>,
     press_f: &[Real],
     press_b: &[Real],
+    ghost_vel: &[D::V],
     body_moving: &[bool],
     out: &mut [FluidOut<D>],
 ) {
@@ -179,7 +183,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                     let grad = dr * fac;
                     let dv = va - fluid.vel[b];
                     let rho_b = fluid.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
                     let vol_b = cfg.mass / rho_b;
                     let rdotgrad = dr.dot(grad);
                     match cfg.delta {
@@ -223,8 +227,9 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                     let fac = kernel.grad_factor(r2.sqrt());
                     let grad = dr * fac;
                     let dv = va - bound.vel[b];
+                    let dv_visc = if cfg.no_slip { va - ghost_vel[b] } else { dv };
                     let rho_b = bound.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
                     let rdotgrad = dr.dot(grad);
                     if let LoopDelta::Fourtakas(coef) = cfg.delta {
                         let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
@@ -256,6 +261,7 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
     bound: &ParticleSet<D>,
     press_f: &[Real],
     press_b: &[Real],
+    ghost_vel: &[D::V],
     out: &mut [BoundOut<D>],
 ) {
     let support2 = kernel.support() * kernel.support();
@@ -276,6 +282,7 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
             }
             let pa = bound.pos[a];
             let va = bound.vel[a];
+            let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
             let rho_a = bound.rho[a];
             let p_a = press_b[a];
             for r in 0..rows.len {
@@ -290,8 +297,9 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
                     let fac = kernel.grad_factor(r2.sqrt());
                     let grad = dr * fac;
                     let dv = va - fluid.vel[b];
+                    let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
                     let rho_b = fluid.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
                     if let LoopDelta::Fourtakas(coef) = cfg.delta {
                         let rdotgrad = dr.dot(grad);
                         let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
@@ -302,4 +310,37 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
             *o = acc;
         },
     );
+}
+
+/// Ghost velocities of the active boundary particles for no-slip walls (Adami, Hu & Adams
+/// 2012, J. Comput. Phys. 231:7057): `v_ghost = 2 v_wall - sum_f v_f W / sum_f W` over the
+/// fluid neighbours; particles without fluid neighbours keep their own velocity.
+pub(crate) fn ghost_velocities<D: Dim, K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    fluid: &ParticleSet<D>,
+    bound: &ParticleSet<D>,
+    out: &mut [D::V],
+) {
+    let support2 = kernel.support() * kernel.support();
+    out.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, o)| {
+        let rows = grid.rows::<D>(grid.bound_cell[a], &grid.fluid_start);
+        let pa = bound.pos[a];
+        let mut sw = 0.0;
+        let mut sv = D::V::ZERO;
+        for r in 0..rows.len {
+            let (s, e) = rows.ranges[r];
+            let shift = rows.shifts[r];
+            for b in s as usize..e as usize {
+                let r2 = (pa - (fluid.pos[b] + shift)).length_squared();
+                if r2 < support2 {
+                    let w = kernel.w(r2.sqrt());
+                    sw += w;
+                    sv += fluid.vel[b] * w;
+                }
+            }
+        }
+        let vw = bound.vel[a];
+        *o = if sw > 0.0 { vw * 2.0 - sv * (1.0 / sw) } else { vw };
+    });
 }

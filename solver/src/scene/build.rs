@@ -38,6 +38,7 @@ impl Scene {
                 integrator: n.integrator,
                 time_step: n.time_step,
                 dt_min: n.dt_min,
+                eta2_coef: n.eta2_coef,
             },
             checks: (&self.checks).into(),
             periodicity: Periodicity { axes: [per(d.periodic_x), per(d.periodic_y), per(d.periodic_z)] },

@@ -88,6 +88,13 @@ pub struct NumericsSpec {
     /// Smallest acceptable step (s); default 1e-9.
     #[serde(default = "default_dt_min")]
     pub dt_min: f64,
+    /// eta^2 / h^2 of the singularity guard, in [1e-6, 0.1]; default 0.01.
+    #[serde(default = "default_eta2")]
+    pub eta2_coef: f64,
+}
+
+fn default_eta2() -> f64 {
+    0.01
 }
 
 fn one() -> f64 {
@@ -519,6 +526,7 @@ impl Scene {
             }
         }
         c.range("numerics.dt_min", n.dt_min, 0.0, 1.0, false)?;
+        c.range("numerics.eta2_coef", n.eta2_coef, 1e-6, 0.1, false)?;
         let p = &self.physics;
         c.range("physics.rho0", p.rho0, 0.0, 1e5, true)?;
         c.range("physics.gamma", p.gamma, 1.0, 10.0, false)?;

@@ -1,0 +1,85 @@
+//! Start-up Poiseuille and Couette flows (2D, periodic, laminar viscosity) against the series
+//! solutions of Morris, Fox & Zhu (1997): L2 error of the velocity profile within 2 % at steady
+//! state at the default resolution, and the convergence order over three resolutions.
+
+mod common;
+
+use pumpsph_solver::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
+use pumpsph_solver::scene::Scene;
+use pumpsph_solver::D2;
+
+const L: f64 = 1e-3;
+const NU: f64 = 1e-6;
+
+fn variant(rel: &str, n_across: usize) -> Scene {
+    let dp = L / n_across as f64;
+    common::scene_with(rel, |t| {
+        common::set(t, "numerics", "dp", toml::Value::Float(dp));
+        common::set(
+            t,
+            "domain",
+            "lattice_origin",
+            toml::Value::Array(vec![toml::Value::Float(0.5 * dp), toml::Value::Float(0.5 * dp), toml::Value::Float(0.0)]),
+        );
+    })
+}
+
+/// Run to `t_end` and return the L2 relative error of the row-averaged particle x velocity
+/// against `exact(y, t)` (rows are the lattice rows at (j + 1/2) dp), and the fluid count.
+fn l2_error(scene: &Scene, t_end: f64, exact: impl Fn(f64, f64) -> f64) -> (f64, usize) {
+    let mut sim = scene.build_into::<D2>().expect("build");
+    while sim.time() < t_end {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+    }
+    let dp = scene.numerics.dp;
+    let n = (L / dp).round() as usize;
+    let mut sum = vec![0.0; n];
+    let mut cnt = vec![0usize; n];
+    let f = sim.fluid();
+    for (p, v) in f.pos64.iter().zip(&f.vel) {
+        let j = ((p.y / dp).floor().max(0.0) as usize).min(n - 1);
+        sum[j] += v.x as f64;
+        cnt[j] += 1;
+    }
+    let t = sim.time();
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..n {
+        if cnt[j] == 0 {
+            continue;
+        }
+        let u = sum[j] / cnt[j] as f64;
+        let ue = exact((j as f64 + 0.5) * dp, t);
+        num += (u - ue).powi(2);
+        den += ue * ue;
+    }
+    ((num / den).sqrt(), f.len())
+}
+
+fn study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) {
+    let mut errs = Vec::new();
+    for n in [10usize, 20, 40] {
+        let scene = variant(rel, n);
+        let (e, parts) = l2_error(&scene, 1.0, exact);
+        println!("{rel}: {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
+        errs.push(e);
+    }
+    let order1 = (errs[0] / errs[1]).log2();
+    let order2 = (errs[1] / errs[2]).log2();
+    println!("{rel}: observed order {order1:.2} (10->20), {order2:.2} (20->40)");
+    assert!(errs[1] < 0.02, "L2 at 20 across = {:.3} % (target 2 %)", errs[1] * 100.0);
+    assert!(errs[2] < errs[0], "error must fall with resolution: {errs:?}");
+    assert!(order1.min(order2) > 0.8, "convergence order below first order: {order1:.2}, {order2:.2}");
+}
+
+#[test]
+fn poiseuille_startup_matches_morris_series_within_2_percent() {
+    let f = 1e-4;
+    study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+}
+
+#[test]
+fn couette_startup_matches_morris_series_within_2_percent() {
+    let v0 = 1.25e-5;
+    study("validation/couette_2d.toml", move |y, t| couette_startup_converged(y, t, L, NU, v0));
+}
+
