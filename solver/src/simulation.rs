@@ -192,6 +192,33 @@ impl<D: Dim> Simulation<D> {
         }
     }
 
+    /// Set the fluid density from a function of position (kg/m^3), for custom initial
+    /// conditions; both Verlet levels are set.
+    pub fn set_fluid_density_with(&mut self, f: impl Fn([f64; 3]) -> f64) {
+        for i in 0..self.fluid.len() {
+            let r = f(self.fluid.pos64[i].to3()) as Real;
+            self.fluid.rho[i] = r;
+            self.fluid.rho_prev[i] = r;
+        }
+    }
+
+    /// Evaluate the right-hand sides at the current state without advancing: for every fluid
+    /// particle `(id, acceleration (m/s^2), drho/dt (kg/m^3/s))`. Particles are reordered by
+    /// cell (as in every step), nothing else changes. For diagnostics and tests.
+    pub fn evaluate_rates(&mut self) -> Result<Vec<(u32, [f64; 3], f64)>> {
+        self.interact()?;
+        Ok(self
+            .fluid
+            .id
+            .iter()
+            .zip(&self.fluid_out)
+            .map(|(id, o)| {
+                let a = o.ace.to3();
+                (*id, [a[0] as f64, a[1] as f64, a[2] as f64], o.ar as f64)
+            })
+            .collect())
+    }
+
     /// Prescribe a body's motion from the next step on: angular velocity about its axis (rad/s)
     /// and translational velocity (m/s).
     pub fn set_body_motion(&mut self, body: BodyId, omega: f64, velocity: [f64; 3]) -> Result<()> {

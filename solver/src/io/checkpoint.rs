@@ -1,8 +1,8 @@
 //! Checkpoints: the full state, so that a restarted run continues bit for bit.
 //!
-//! Layout: magic `PUMPSPH-CKPT`, format version (u32 LE), dimension (u32), then
-//! length-prefixed TOML blocks (setup, bodies, clock) and length-prefixed little-endian arrays
-//! of both particle sets, then an FNV-1a 64 checksum of everything before it. Floats in TOML
+//! Layout: magic `PUMPSPH-CKPT`, format version (u32 LE), dimension (u32), then a
+//! length-prefixed JSON block (setup, bodies, clock) and length-prefixed little-endian arrays
+//! of both particle sets, then an FNV-1a 64 checksum of everything before it. Floats in the JSON
 //! are written in shortest round-trip form, so they read back exactly.
 
 use std::io::{self, Write};
@@ -82,7 +82,7 @@ fn arrays<D: Dim>(sim: &Simulation<D>) -> Vec<u8> {
 /// Serialise the full state.
 pub fn write<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Result<()> {
     let meta = Meta { setup: sim.setup().clone(), bodies: sim.bodies.clone(), clock: sim.clock.clone() };
-    let text = toml::to_string(&meta).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
+    let text = serde_json::to_string(&meta).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
     let mut buf = Vec::new();
     buf.extend_from_slice(MAGIC);
     buf.extend_from_slice(&VERSION.to_le_bytes());
@@ -217,7 +217,7 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
         return Err(r.err(format!("checkpoint is {dim}D, the scene is {}D", D::D)));
     }
     let text = std::str::from_utf8(r.block()?).map_err(|_| r.err("metadata is not UTF-8"))?;
-    let meta: Meta = toml::from_str(text).map_err(|e| r.err(format!("metadata: {e}")))?;
+    let meta: Meta = serde_json::from_str(text).map_err(|e| r.err(format!("metadata: {e}")))?;
     if &meta.setup != sim.setup() {
         return Err(r.err("written by a scene with different physics or numerics"));
     }

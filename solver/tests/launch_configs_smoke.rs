@@ -1,0 +1,40 @@
+//! Every scene file under launch_configs/ parses, builds and runs at least one step.
+
+mod common;
+
+use pumpsph_solver::scene::{build, Scene};
+
+fn scene_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            scene_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).unwrap_or_default();
+            // Scene files have a [scene] table; node configurations are tested by the node.
+            if text.lines().any(|l| l.trim() == "[scene]") {
+                out.push(p);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_scene_in_launch_configs_runs_a_step() {
+    let mut files = Vec::new();
+    scene_files(&common::config(""), &mut files);
+    files.sort();
+    assert!(files.len() >= 5, "expected the validation scenes, found {files:?}");
+    for f in &files {
+        let scene = Scene::load(f).unwrap_or_else(|e| panic!("{e}"));
+        if scene.fluid.iter().any(|fl| fl.flood.is_some()) && std::env::var_os("PUMPSPH_SMOKE_ALL").is_none() {
+            // Mesh-flood scenes with millions of particles are built in their own tests.
+            println!("skipping build of {} (set PUMPSPH_SMOKE_ALL=1)", f.display());
+            continue;
+        }
+        let mut sim = build(&scene).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        sim.step().unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        println!("{}: {} fluid + {} boundary particles, dt = {:.3e} s", f.display(), sim.fluid_count(), sim.boundary_count(), sim.dt());
+    }
+}
