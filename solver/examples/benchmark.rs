@@ -1,0 +1,79 @@
+//! Solver benchmark: runs a scene for a fixed number of steps and reports its cost.
+//!
+//! ```text
+//! cargo run --release -p pumpsph-solver --example benchmark -- [SCENE.toml] [--steps N] [--warmup N]
+//! ```
+//! Default scene: `launch_configs/benchmark/dambreak_dualsphysics.toml` (DualSPHysics's
+//! CaseDambreak). Threads: rayon's default (all cores) or `RAYON_NUM_THREADS`. The last line is
+//! one JSON object for scripts.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use pumpsph_solver::scene::{build, Scene};
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run() -> Result<(), String> {
+    let mut args = std::env::args().skip(1);
+    let mut scene_path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/benchmark/dambreak_dualsphysics.toml");
+    let mut steps = 200usize;
+    let mut warmup = 10usize;
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--steps" => steps = args.next().and_then(|s| s.parse().ok()).ok_or("--steps needs a number")?,
+            "--warmup" => warmup = args.next().and_then(|s| s.parse().ok()).ok_or("--warmup needs a number")?,
+            "-h" | "--help" => {
+                println!("usage: benchmark [SCENE.toml] [--steps N] [--warmup N]");
+                return Ok(());
+            }
+            other if other.starts_with('-') => return Err(format!("unknown option {other}")),
+            other => scene_path = PathBuf::from(other),
+        }
+    }
+    let scene = Scene::load(&scene_path).map_err(|e| e.to_string())?;
+    let t_build = Instant::now();
+    let mut sim = build(&scene).map_err(|e| e.to_string())?;
+    let build_s = t_build.elapsed().as_secs_f64();
+    let (nf, nb) = (sim.fluid_count(), sim.boundary_count());
+    let threads = rayon::current_num_threads();
+    println!("scene      {} ({})", scene.scene.name, scene_path.display());
+    println!("particles  {} ({} fluid, {} boundary), built in {:.2} s", nf + nb, nf, nb, build_s);
+    println!("threads    {threads}");
+    for _ in 0..warmup {
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    let p0 = sim.phase_times();
+    let t_sim0 = sim.time();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let p1 = sim.phase_times();
+    let n = (sim.fluid_count() + sim.boundary_count()) as f64;
+    let sps = wall / steps as f64;
+    let pss = n * steps as f64 / wall;
+    let sim_dt = sim.time() - t_sim0;
+    let per_hour = sim_dt / wall * 3600.0;
+    let (ns, is, gs) = (p1.neighbours - p0.neighbours, p1.interactions - p0.interactions, p1.integration - p0.integration);
+    println!("steps      {steps} (after {warmup} warm-up), simulated {sim_dt:.5} s, mean dt {:.3e} s", sim_dt / steps as f64);
+    println!("wall       {wall:.3} s, {sps:.4} s/step, {pss:.0} particle-steps/s");
+    println!("throughput {per_hour:.2} simulated s per wall hour");
+    println!("neighbours {:.1} per fluid particle", sim.mean_neighbours());
+    println!("phases     neighbour search {:.3} s ({:.0} %), interactions {:.3} s ({:.0} %), integration {:.3} s ({:.0} %)", ns, 100.0 * ns / wall, is, 100.0 * is / wall, gs, 100.0 * gs / wall);
+    println!("memory     {} bytes/particle of state", sim.bytes_per_particle());
+    println!(
+        "{{\"scene\":\"{}\",\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{}}}",
+        scene.scene.name,
+        nf + nb,
+        sim.mean_neighbours(),
+        sim.bytes_per_particle()
+    );
+    Ok(())
+}
