@@ -66,7 +66,8 @@ fn run() -> Result<(), String> {
     println!("wall       {wall:.3} s, {sps:.4} s/step, {pss:.0} particle-steps/s");
     println!("throughput {per_hour:.2} simulated s per wall hour");
     println!("neighbours {:.1} per fluid particle", sim.mean_neighbours());
-    println!("phases     neighbour search {:.3} s ({:.0} %), interactions {:.3} s ({:.0} %), integration {:.3} s ({:.0} %)", ns, 100.0 * ns / wall, is, 100.0 * is / wall, gs, 100.0 * gs / wall);
+    let bl = p1.boundary_loop - p0.boundary_loop;
+    println!("phases     neighbour search {:.3} s ({:.0} %), interactions {:.3} s ({:.0} %, of which boundary loop {:.3} s), integration {:.3} s ({:.0} %)", ns, 100.0 * ns / wall, is, 100.0 * is / wall, bl, gs, 100.0 * gs / wall);
     println!("memory     {} bytes/particle of state", sim.bytes_per_particle());
     println!(
         "{{\"scene\":\"{}\",\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{}}}",

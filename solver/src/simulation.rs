@@ -41,8 +41,10 @@ pub struct Setup {
 pub struct PhaseTimes {
     /// Cell grid and reordering.
     pub neighbours: f64,
-    /// Interaction loops.
+    /// Interaction loops (fluid and boundary).
     pub interactions: f64,
+    /// Of which the boundary loop.
+    pub boundary_loop: f64,
     /// Time step, integration, motion, loads and checks.
     pub integration: f64,
 }
@@ -88,6 +90,8 @@ pub struct Simulation<D: Dim> {
     bound_out: Vec<BoundOut<D>>,
     press_f: Vec<Real>,
     press_b: Vec<Real>,
+    inv_rho_f: Vec<Real>,
+    inv_rho_b: Vec<Real>,
     ghost_vel: Vec<D::V>,
     times: PhaseTimes,
 }
@@ -116,6 +120,8 @@ impl<D: Dim> Simulation<D> {
             bound_out: Vec::new(),
             press_f: Vec::new(),
             press_b: Vec::new(),
+            inv_rho_f: Vec::new(),
+            inv_rho_b: Vec::new(),
             ghost_vel: Vec::new(),
             times: PhaseTimes::default(),
         })
@@ -384,10 +390,22 @@ impl<D: Dim> Simulation<D> {
         }
         let c = self.consts;
         self.press_f.resize(self.fluid.len(), 0.0);
-        self.fluid.rho.par_iter().zip(self.press_f.par_iter_mut()).for_each(|(r, p)| *p = c.pressure(*r));
+        self.inv_rho_f.resize(self.fluid.len(), 0.0);
+        self.fluid.rho.par_iter().zip(self.press_f.par_iter_mut().zip(self.inv_rho_f.par_iter_mut())).for_each(
+            |(r, (p, i))| {
+                *p = c.pressure(*r);
+                *i = 1.0 / *r;
+            },
+        );
         let na = self.grid.bound_active;
         self.press_b.resize(self.bound.len(), 0.0);
-        self.bound.rho[..na].par_iter().zip(self.press_b[..na].par_iter_mut()).for_each(|(r, p)| *p = c.pressure(*r));
+        self.inv_rho_b.resize(self.bound.len(), 0.0);
+        self.bound.rho[..na].par_iter().zip(self.press_b[..na].par_iter_mut().zip(self.inv_rho_b[..na].par_iter_mut())).for_each(
+            |(r, (p, i))| {
+                *p = c.pressure(*r);
+                *i = 1.0 / *r;
+            },
+        );
         self.fluid_out.resize(self.fluid.len(), FluidOut::default());
         self.bound_out.resize(na, BoundOut::default());
         let cfg = self.loop_config();
@@ -413,10 +431,13 @@ impl<D: Dim> Simulation<D> {
             &self.bound,
             &self.press_f,
             &self.press_b,
+            &self.inv_rho_f,
+            &self.inv_rho_b,
             &self.ghost_vel,
             body_moving,
             &mut self.fluid_out,
         );
+        let tb = Instant::now();
         interaction::bound_loop::<D, K>(
             cfg,
             k,
@@ -425,9 +446,12 @@ impl<D: Dim> Simulation<D> {
             &self.bound,
             &self.press_f,
             &self.press_b,
+            &self.inv_rho_f,
+            &self.inv_rho_b,
             &self.ghost_vel,
             &mut self.bound_out,
         );
+        self.times.boundary_loop += tb.elapsed().as_secs_f64();
     }
 
     /// The step size from the last interaction.

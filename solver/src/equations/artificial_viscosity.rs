@@ -8,10 +8,11 @@ use crate::math::Real;
 
 /// `m_b Pi_ab` for one pair (zero for separating pairs).
 #[inline(always)]
-pub(crate) fn pi_ab(alpha_c0_h: Real, mass: Real, dvdr: Real, r2: Real, eta2: Real, rho_a: Real, rho_b: Real) -> Real {
+/// `inv_r2e = 1 / (r^2 + eta^2)`.
+pub(crate) fn pi_ab(alpha_c0_h: Real, mass: Real, dvdr: Real, inv_r2e: Real, rho_a: Real, rho_b: Real) -> Real {
     if dvdr < 0.0 {
         // cbar = c0 (constant sound speed), so alpha cbar h is one constant.
-        let mu = dvdr / (r2 + eta2);
+        let mu = dvdr * inv_r2e;
         mass * (-alpha_c0_h * mu) / (0.5 * (rho_a + rho_b))
     } else {
         0.0

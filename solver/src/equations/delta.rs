@@ -15,10 +15,11 @@
 use crate::math::Real;
 
 /// The Molteni/Fourtakas contribution of one pair to `D_a`.
-/// `coef` is `2 delta h c0 m`; `drho` the (possibly hydrostatic-corrected) `rho_a - rho_b`.
+/// `coef` is `2 delta h c0 m`; `drho` the (possibly hydrostatic-corrected) `rho_a - rho_b`;
+/// `inv_r2e = 1/(r^2 + eta^2)`, `inv_rho_b = 1/rho_b`.
 #[inline(always)]
-pub(crate) fn term(coef: Real, drho: Real, rdotgrad: Real, r2: Real, eta2: Real, rho_b: Real) -> Real {
-    coef * drho * rdotgrad / ((r2 + eta2) * rho_b)
+pub(crate) fn term(coef: Real, drho: Real, rdotgrad: Real, inv_r2e: Real, inv_rho_b: Real) -> Real {
+    coef * drho * rdotgrad * inv_r2e * inv_rho_b
 }
 
 /// The hydrostatic density difference `rho_a^H - rho_b^H = rho0 ((1 + x)^(1/gamma) - 1)` with

@@ -93,7 +93,8 @@ pub(crate) struct BoundOut<D: Dim> {
 }
 
 /// Per-pair contribution shared by both loops: pressure + viscosity acceleration on `a`,
-/// continuity, and the viscous dt term. `rdotgrad = r_ab . grad_a W_ab`.
+/// continuity, and the viscous dt term. `rdotgrad = r_ab . grad_a W_ab`. Returns
+/// `1 / (r^2 + eta^2)` for reuse by the diffusion term.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pair_momentum<D: Dim>(
@@ -105,33 +106,54 @@ fn pair_momentum<D: Dim>(
     dv_visc: D::V,
     rho_a: Real,
     rho_b: Real,
+    inv_a: Real,
+    inv_b: Real,
     p_a: Real,
     p_b: Real,
     ace: &mut D::V,
     ar: &mut Real,
     visc: &mut Real,
-) {
-    let rdotgrad = dr.dot(grad);
+) -> Real {
     // Continuity: drho_a/dt = sum_b m_b v_ab . grad_a W_ab.
     *ar += cfg.mass * dv.dot(grad);
     // Pressure: -sum_b m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab.
-    let prs = cfg.mass * (p_a + p_b) / (rho_a * rho_b);
+    let prs = cfg.mass * (p_a + p_b) * inv_a * inv_b;
+    let inv_r2e = 1.0 / (r2 + cfg.eta2);
     let dvdr = dv_visc.dot(dr);
     let mut f = -prs;
     match cfg.viscosity {
         LoopViscosity::Artificial(alpha_c0_h) => {
-            f -= artificial_viscosity::pi_ab(alpha_c0_h, cfg.mass, dvdr, r2, cfg.eta2, rho_a, rho_b);
+            f -= artificial_viscosity::pi_ab(alpha_c0_h, cfg.mass, dvdr, inv_r2e, rho_a, rho_b);
             *ace += grad * f;
         }
         LoopViscosity::Laminar(mass_4nu) => {
             *ace += grad * f;
-            *ace += dv_visc * laminar_lo_shao2002::factor(mass_4nu, rdotgrad, r2, cfg.eta2, rho_a, rho_b);
+            *ace += dv_visc * laminar_lo_shao2002::factor(mass_4nu, dr.dot(grad), inv_r2e, rho_a, rho_b);
         }
     }
-    let vt = (cfg.h * dvdr / (r2 + cfg.eta2)).abs();
+    let vt = (cfg.h * dvdr * inv_r2e).abs();
     if vt > *visc {
         *visc = vt;
     }
+    inv_r2e
+}
+
+/// Indices (relative to `start`) of the particles of `pos[start..end]` within the support of
+/// `pa` (shifted by `shift`), written to `buf`; returns how many. Branch-free, so the distance
+/// test over a row runs without mispredictions; the interaction then runs over the hits only.
+#[inline(always)]
+fn collect<V: VectorOps<Real>>(pa: V, pos: &[V], shift: V, support2: Real, buf: &mut Vec<u32>) -> usize {
+    if buf.len() < pos.len() {
+        buf.resize(pos.len(), 0);
+    }
+    let q = pa - shift;
+    let mut n = 0usize;
+    for (k, pb) in pos.iter().enumerate() {
+        let r2 = (q - *pb).length_squared();
+        buf[n] = k as u32;
+        n += (r2 < support2 && r2 > 1e-18) as usize;
+    }
+    n
 }
 
 /// Run the fluid loop. `press_f`/`press_b` are the pressures of both sets; `body_moving[i]`
@@ -145,6 +167,8 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
     bound: &ParticleSet<D>,
     press_f: &[Real],
     press_b: &[Real],
+    inv_rho_f: &[Real],
+    inv_rho_b: &[Real],
     ghost_vel: &[D::V],
     body_moving: &[bool],
     out: &mut [FluidOut<D>],
@@ -152,7 +176,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
     let support2 = kernel.support() * kernel.support();
     let nf = fluid.len();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>),
+        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>, Vec::<u32>::new()),
         |cache, (a, o)| {
             debug_assert!(a < nf);
             let cell = grid.fluid_cell[a];
@@ -160,10 +184,11 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                 cache.0 = cell;
                 cache.1 = Some((grid.rows::<D>(cell, &grid.fluid_start), grid.rows::<D>(cell, &grid.bound_start)));
             }
-            let Some((rows_f, rows_b)) = cache.1.as_ref() else { return };
+            let (Some((rows_f, rows_b)), buf) = (cache.1.as_ref(), &mut cache.2) else { return };
             let pa = fluid.pos[a];
             let va = fluid.vel[a];
             let rho_a = fluid.rho[a];
+            let inv_a = inv_rho_f[a];
             let p_a = press_f[a];
             let tau_a = fluid.tau[a];
             let mut acc = FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
@@ -172,28 +197,29 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
             for r in 0..rows_f.len {
                 let (s, e) = rows_f.ranges[r];
                 let shift = rows_f.shifts[r];
-                for b in s as usize..e as usize {
+                let n = collect(pa, &fluid.pos[s as usize..e as usize], shift, support2, buf);
+                acc.neighbours += n as u32;
+                for &k in &buf[..n] {
+                    let b = s as usize + k as usize;
                     let dr = pa - (fluid.pos[b] + shift);
                     let r2 = dr.length_squared();
-                    if r2 >= support2 || r2 <= 1e-18 {
-                        continue;
-                    }
-                    acc.neighbours += 1;
                     let fac = kernel.grad_factor(r2.sqrt());
                     let grad = dr * fac;
                     let dv = va - fluid.vel[b];
                     let rho_b = fluid.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
-                    let vol_b = cfg.mass / rho_b;
-                    let rdotgrad = dr.dot(grad);
+                    let inv_b = inv_rho_f[b];
+                    let inv_r2e = pair_momentum::<D>(
+                        cfg, dr, r2, grad, dv, dv, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
+                    );
+                    let vol_b = cfg.mass * inv_b;
                     match cfg.delta {
                         LoopDelta::None => {}
                         LoopDelta::Molteni(coef) => {
-                            acc.ar += delta::term(coef, rho_a - rho_b, rdotgrad, r2, cfg.eta2, rho_b);
+                            acc.ar += delta::term(coef, rho_a - rho_b, dr.dot(grad), inv_r2e, inv_b);
                         }
                         LoopDelta::Fourtakas(coef) => {
                             let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                            acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                            acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
                         }
                     }
                     if cfg.sps {
@@ -201,11 +227,11 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                         acc.strain = acc.strain.add_scaled(&D::sym_outer(dv, grad), -vol_b);
                         let tb = fluid.tau[b];
                         // sum_b m_b (tau_a/rho_a^2 + tau_b/rho_b^2) . grad_a W  (tau stored as tau/rho).
-                        sps_acc += tau_a.dot_vec(grad) * (cfg.mass / rho_a) + tb.dot_vec(grad) * (cfg.mass / rho_b);
+                        sps_acc += tau_a.dot_vec(grad) * (cfg.mass * inv_a) + tb.dot_vec(grad) * vol_b;
                     }
                     if cfg.shifting {
                         acc.gradc += grad * vol_b;
-                        acc.divr -= rdotgrad * vol_b;
+                        acc.divr -= dr.dot(grad) * vol_b;
                     }
                 }
             }
@@ -213,13 +239,12 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
             for r in 0..rows_b.len {
                 let (s, e) = rows_b.ranges[r];
                 let shift = rows_b.shifts[r];
-                for b in s as usize..e as usize {
+                let n = collect(pa, &bound.pos[s as usize..e as usize], shift, support2, buf);
+                acc.neighbours += n as u32;
+                for &k in &buf[..n] {
+                    let b = s as usize + k as usize;
                     let dr = pa - (bound.pos[b] + shift);
                     let r2 = dr.length_squared();
-                    if r2 >= support2 || r2 <= 1e-18 {
-                        continue;
-                    }
-                    acc.neighbours += 1;
                     if cfg.track_nearest && r2 < acc.min_bd2 {
                         acc.min_bd2 = r2;
                         acc.nearest = b as u32;
@@ -229,18 +254,20 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                     let dv = va - bound.vel[b];
                     let dv_visc = if cfg.no_slip { va - ghost_vel[b] } else { dv };
                     let rho_b = bound.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
-                    let rdotgrad = dr.dot(grad);
+                    let inv_b = inv_rho_b[b];
+                    let inv_r2e = pair_momentum::<D>(
+                        cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
+                    );
                     if let LoopDelta::Fourtakas(coef) = cfg.delta {
                         let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                        acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                        acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
                     }
                     if cfg.shifting {
                         let moving = body_moving.get(bound.body[b] as usize).copied().unwrap_or(false);
                         if (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed) {
-                            let vol_b = cfg.mass / rho_b;
+                            let vol_b = cfg.mass * inv_b;
                             acc.gradc += grad * vol_b;
-                            acc.divr -= rdotgrad * vol_b;
+                            acc.divr -= dr.dot(grad) * vol_b;
                         }
                     }
                 }
@@ -261,19 +288,21 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
     bound: &ParticleSet<D>,
     press_f: &[Real],
     press_b: &[Real],
+    inv_rho_f: &[Real],
+    inv_rho_b: &[Real],
     ghost_vel: &[D::V],
     out: &mut [BoundOut<D>],
 ) {
     let support2 = kernel.support() * kernel.support();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<NeighbourRows<D::V>>),
+        || (u32::MAX, None::<NeighbourRows<D::V>>, Vec::<u32>::new()),
         |cache, (a, o)| {
             let cell = grid.bound_cell[a];
             if cache.0 != cell || cache.1.is_none() {
                 cache.0 = cell;
                 cache.1 = Some(grid.rows::<D>(cell, &grid.fluid_start));
             }
-            let Some(rows) = cache.1.as_ref() else { return };
+            let (Some(rows), buf) = (cache.1.as_ref(), &mut cache.2) else { return };
             let mut acc = BoundOut::<D>::default();
             if rows.len == 0 {
                 // No fluid anywhere near: this particle costs nothing.
@@ -284,26 +313,28 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
             let va = bound.vel[a];
             let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
             let rho_a = bound.rho[a];
+            let inv_a = inv_rho_b[a];
             let p_a = press_b[a];
             for r in 0..rows.len {
                 let (s, e) = rows.ranges[r];
                 let shift = rows.shifts[r];
-                for b in s as usize..e as usize {
+                let n = collect(pa, &fluid.pos[s as usize..e as usize], shift, support2, buf);
+                for &k in &buf[..n] {
+                    let b = s as usize + k as usize;
                     let dr = pa - (fluid.pos[b] + shift);
                     let r2 = dr.length_squared();
-                    if r2 >= support2 || r2 <= 1e-18 {
-                        continue;
-                    }
                     let fac = kernel.grad_factor(r2.sqrt());
                     let grad = dr * fac;
                     let dv = va - fluid.vel[b];
                     let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
                     let rho_b = fluid.rho[b];
-                    pair_momentum::<D>(cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc);
+                    let inv_b = inv_rho_f[b];
+                    let inv_r2e = pair_momentum::<D>(
+                        cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
+                    );
                     if let LoopDelta::Fourtakas(coef) = cfg.delta {
-                        let rdotgrad = dr.dot(grad);
                         let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                        acc.ar += delta::term(coef, rho_a - rho_b - h, rdotgrad, r2, cfg.eta2, rho_b);
+                        acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
                     }
                 }
             }

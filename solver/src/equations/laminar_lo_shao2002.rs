@@ -4,8 +4,8 @@
 
 use crate::math::Real;
 
-/// `m_b 4 nu0 (r_ab . grad W) / ((rho_a + rho_b)(r^2 + eta^2))`.
+/// `m_b 4 nu0 (r_ab . grad W) / ((rho_a + rho_b)(r^2 + eta^2))`; `inv_r2e = 1/(r^2 + eta^2)`.
 #[inline(always)]
-pub(crate) fn factor(mass_4nu: Real, rdotgrad: Real, r2: Real, eta2: Real, rho_a: Real, rho_b: Real) -> Real {
-    mass_4nu * rdotgrad / ((rho_a + rho_b) * (r2 + eta2))
+pub(crate) fn factor(mass_4nu: Real, rdotgrad: Real, inv_r2e: Real, rho_a: Real, rho_b: Real) -> Real {
+    mass_4nu * rdotgrad * inv_r2e / (rho_a + rho_b)
 }

@@ -7,9 +7,12 @@
 //!   particles outside it are sorted to the end of their set and never looked at, and a
 //!   boundary cell with no fluid in its neighbourhood is skipped by the interaction loop.
 //!   Cost follows the fluid, not the box.
-//! * Cells are numbered `x + nx (y + ny z)`, so the three cells `x-1..=x+1` of one (y, z) row
-//!   are one contiguous index range: 3 ranges per particle in 2D, 9 in 3D.
-//! * A periodic axis spans its period exactly with `n = floor(L / 2h)` cells (at least 3) of
+//! * Cells are half the support (h) wide: a particle's neighbours lie in the 5^D cells around
+//!   its own, a volume of 125 h^3 in 3D against 216 h^3 for cells of 2h, so 40 % fewer
+//!   candidates are tested (the classic 2h cells of DualSPHysics are `CELL_DIVISION = 1`).
+//! * Cells are numbered `x + nx (y + ny z)`, so the cells `x-2..=x+2` of one (y, z) row are one
+//!   contiguous index range: 5 ranges per particle in 2D, 25 in 3D.
+//! * A periodic axis spans its period exactly with `n = floor(L / cell)` cells (at least 5) of
 //!   size `L / n`; neighbours across the seam come with a position shift of +-L.
 
 use rayon::prelude::*;
@@ -25,14 +28,21 @@ pub struct Periodicity {
     pub axes: [Option<(f64, f64)>; 3],
 }
 
-/// Up to 27 contiguous index ranges of neighbour candidates, each with the position shift to
+/// Cells per kernel support along an axis.
+pub const CELL_DIVISION: usize = 2;
+/// Reach of the neighbourhood in cells.
+const REACH: i64 = CELL_DIVISION as i64;
+/// Most ranges one particle can have: (2R+1)^2 rows, each split per cell when x is periodic.
+const MAX_RANGES: usize = ((2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1)) as usize;
+
+/// Up to `MAX_RANGES` contiguous index ranges of neighbour candidates, each with the position shift to
 /// add to the neighbour's position (non-zero only across a periodic seam).
 #[derive(Clone, Copy, Debug)]
 pub struct NeighbourRows<V> {
     /// `(start, end)` index ranges into the sorted particle set.
-    pub ranges: [(u32, u32); 27],
+    pub ranges: [(u32, u32); MAX_RANGES],
     /// Shift for each range (m).
-    pub shifts: [V; 27],
+    pub shifts: [V; MAX_RANGES],
     /// Number of valid entries.
     pub len: usize,
 }
@@ -81,7 +91,7 @@ impl CellGrid {
         let mut g = CellGrid::default();
         // Slightly larger than 2h so that rounding in the cell computation can never hide a
         // neighbour that is just inside the support.
-        let cs = support * (1.0 + 1e-4);
+        let cs = support * (1.0 + 1e-4) / CELL_DIVISION as f64;
         for k in 0..3 {
             if k >= dim {
                 g.cell_size[k] = cs;
@@ -92,10 +102,11 @@ impl CellGrid {
                 Some((lo, hi)) => {
                     let l = hi - lo;
                     let n = (l / cs).floor() as usize;
-                    if n < 3 {
+                    if n < 2 * CELL_DIVISION + 1 {
                         return Err(SolverError::InvalidArgument(format!(
-                            "periodic axis {k} spans {l} m, less than 3 kernel supports ({})",
-                            3.0 * support
+                            "periodic axis {k} spans {l} m, less than {} kernel supports ({} m)",
+                            (2 * CELL_DIVISION + 1) as f64 / CELL_DIVISION as f64,
+                            (2 * CELL_DIVISION + 1) as f64 * cs
                         )));
                     }
                     g.cell_size[k] = l / n as f64;
@@ -106,8 +117,8 @@ impl CellGrid {
                 }
                 None => {
                     g.cell_size[k] = cs;
-                    let a = ((fluid_lo[k] as f64 - support) / cs).floor() as i64;
-                    let b = ((fluid_hi[k] as f64 + support) / cs).floor() as i64;
+                    let a = ((fluid_lo[k] as f64 - support * 1.0001) / cs).floor() as i64;
+                    let b = ((fluid_hi[k] as f64 + support * 1.0001) / cs).floor() as i64;
                     g.lo[k] = a;
                     g.n[k] = (b - a + 1).max(1) as usize;
                 }
@@ -183,12 +194,12 @@ impl CellGrid {
 
     /// The neighbour-candidate rows of cell `c` in a set with cell starts `start`.
     pub fn rows<D: Dim>(&self, c: u32, start: &[u32]) -> NeighbourRows<D::V> {
-        let mut out = NeighbourRows { ranges: [(0, 0); 27], shifts: [D::V::ZERO; 27], len: 0 };
+        let mut out = NeighbourRows { ranges: [(0, 0); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0 };
         let cc = self.coords(c);
-        let nz = if D::D == 3 { 1 } else { 0 };
+        let nz = if D::D == 3 { REACH } else { 0 };
         for dz in -nz..=nz {
             let Some((z, sz)) = self.wrap(2, cc[2] + dz) else { continue };
-            for dy in -1..=1 {
+            for dy in -REACH..=REACH {
                 let Some((y, sy)) = self.wrap(1, cc[1] + dy) else { continue };
                 let row = self.n[0] * (y as usize + self.n[1] * z as usize);
                 let mut shift3 = [0.0f32; 3];
@@ -196,7 +207,7 @@ impl CellGrid {
                 shift3[2] = sz;
                 if self.period[0] > 0.0 {
                     // Each x cell separately: the seam may split the row.
-                    for dx in -1..=1 {
+                    for dx in -REACH..=REACH {
                         let Some((x, sx)) = self.wrap(0, cc[0] + dx) else { continue };
                         let cell = row + x as usize;
                         let (a, b) = (start[cell], start[cell + 1]);
@@ -208,8 +219,8 @@ impl CellGrid {
                         }
                     }
                 } else {
-                    let x0 = (cc[0] - 1).max(0) as usize;
-                    let x1 = (cc[0] + 1).min(self.n[0] as i64 - 1) as usize;
+                    let x0 = (cc[0] - REACH).max(0) as usize;
+                    let x1 = (cc[0] + REACH).min(self.n[0] as i64 - 1) as usize;
                     let (a, b) = (start[row + x0], start[row + x1 + 1]);
                     if a < b {
                         out.ranges[out.len] = (a, b);
@@ -241,7 +252,7 @@ impl CellGrid {
         }
     }
 
-    /// True if any fluid particle lies in the 3^D neighbourhood of cell `c`.
+    /// True if any fluid particle lies in the 5^D neighbourhood of cell `c`.
     pub fn has_fluid_near<D: Dim>(&self, c: u32) -> bool {
         let rows = self.rows::<D>(c, &self.fluid_start);
         rows.len > 0
