@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::bodies::{Body, BodyMotionKind};
-use crate::equations::interaction::{self, BoundOut, FluidOut, LoopConfig, LoopDelta, LoopViscosity};
+use crate::equations::interaction::{self, BoundOut, Coords, FluidOut, LoopConfig, LoopDelta, LoopViscosity};
 use crate::error::{Result, SolverError};
 use crate::events::{Event, FailureKind};
 use crate::kernels::{CubicSpline, Kernel, KernelKind, WendlandC2};
@@ -93,6 +93,8 @@ pub struct Simulation<D: Dim> {
     inv_rho_f: Vec<Real>,
     inv_rho_b: Vec<Real>,
     ghost_vel: Vec<D::V>,
+    xyz_f: Coords,
+    xyz_b: Coords,
     times: PhaseTimes,
 }
 
@@ -123,6 +125,8 @@ impl<D: Dim> Simulation<D> {
             inv_rho_f: Vec::new(),
             inv_rho_b: Vec::new(),
             ghost_vel: Vec::new(),
+            xyz_f: Coords::default(),
+            xyz_b: Coords::default(),
             times: PhaseTimes::default(),
         })
     }
@@ -336,6 +340,8 @@ impl<D: Dim> Simulation<D> {
         grid.bound_start = start;
         grid.bound_active = inside;
         self.grid = grid;
+        self.xyz_f.fill(&self.fluid.pos);
+        self.xyz_b.fill(&self.bound.pos);
         self.times.neighbours += t0.elapsed().as_secs_f64();
         Ok(())
     }
@@ -373,6 +379,10 @@ impl<D: Dim> Simulation<D> {
             shift_moving: matches!(mode, ShiftingMode::Full | ShiftingMode::IgnoreFixed),
             track_nearest: self.setup.checks.penetration_fraction > 0.0,
             no_slip,
+            hydro_taylor: {
+                let gm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt() as Real;
+                c.rho0 / c.b * gm * c.support < 0.02
+            },
         }
     }
 
@@ -433,6 +443,8 @@ impl<D: Dim> Simulation<D> {
             &self.press_b,
             &self.inv_rho_f,
             &self.inv_rho_b,
+            &self.xyz_f,
+            &self.xyz_b,
             &self.ghost_vel,
             body_moving,
             &mut self.fluid_out,
@@ -448,6 +460,7 @@ impl<D: Dim> Simulation<D> {
             &self.press_b,
             &self.inv_rho_f,
             &self.inv_rho_b,
+            &self.xyz_f,
             &self.ghost_vel,
             &mut self.bound_out,
         );

@@ -9,6 +9,7 @@
 
 use rayon::prelude::*;
 
+use super::fluid_block::Block;
 use super::{artificial_viscosity, delta, laminar_lo_shao2002};
 use crate::kernels::Kernel;
 use crate::math::{Dim, Real, SymTensor, VectorOps};
@@ -56,6 +57,9 @@ pub(crate) struct LoopConfig<V> {
     pub track_nearest: bool,
     /// Use ghost velocities of boundary particles in the viscous term.
     pub no_slip: bool,
+    /// The Fourtakas hydrostatic argument `rho0 |g| 2h / B` stays below 0.02, so its Taylor
+    /// form is exact (see `delta::hydrostatic_drho`).
+    pub hydro_taylor: bool,
 }
 
 /// What the fluid loop produces per fluid particle.
@@ -138,22 +142,83 @@ fn pair_momentum<D: Dim>(
     inv_r2e
 }
 
-/// Indices (relative to `start`) of the particles of `pos[start..end]` within the support of
-/// `pa` (shifted by `shift`), written to `buf`; returns how many. Branch-free, so the distance
-/// test over a row runs without mispredictions; the interaction then runs over the hits only.
-#[inline(always)]
-fn collect<V: VectorOps<Real>>(pa: V, pos: &[V], shift: V, support2: Real, buf: &mut Vec<u32>) -> usize {
-    if buf.len() < pos.len() {
-        buf.resize(pos.len(), 0);
+/// Positions of a sorted particle set as separate coordinate arrays, so that the candidate
+/// distance test runs over them with packed SIMD.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Coords {
+    pub c: [Vec<Real>; 3],
+}
+
+impl Coords {
+    /// Rebuild from positions.
+    pub fn fill<V: VectorOps<Real>>(&mut self, pos: &[V]) {
+        for k in 0..V::DIM {
+            self.c[k].clear();
+            self.c[k].extend(pos.iter().map(|p| p.get(k)));
+        }
     }
-    let q = pa - shift;
+}
+
+/// Indices (relative to `s`) of the particles `s..e` of `xyz` within the support of `q` (the
+/// particle's position minus the row's periodic shift), written to `buf`; returns how many.
+/// Distances are computed 8 at a time (vectorised), the compaction is branch-free.
+#[inline(always)]
+fn collect<const D3: bool>(q: [Real; 3], xyz: &Coords, s: usize, e: usize, support2: Real, buf: &mut Vec<u32>) -> usize {
+    const W: usize = 8;
+    let len = e - s;
+    if buf.len() < len + W {
+        buf.resize(len + W, 0);
+    }
+    let xs = &xyz.c[0][s..e];
+    let ys = &xyz.c[1][s..e];
+    let zs: &[Real] = if D3 { &xyz.c[2][s..e] } else { &[] };
     let mut n = 0usize;
-    for (k, pb) in pos.iter().enumerate() {
-        let r2 = (q - *pb).length_squared();
+    let full = len / W * W;
+    let mut c = 0;
+    while c < full {
+        let mut r2 = [0.0 as Real; W];
+        let mut x = [0.0 as Real; W];
+        let mut y = [0.0 as Real; W];
+        x.copy_from_slice(&xs[c..c + W]);
+        y.copy_from_slice(&ys[c..c + W]);
+        if D3 {
+            let mut z = [0.0 as Real; W];
+            z.copy_from_slice(&zs[c..c + W]);
+            for l in 0..W {
+                let (dx, dy, dz) = (q[0] - x[l], q[1] - y[l], q[2] - z[l]);
+                r2[l] = dx * dx + dy * dy + dz * dz;
+            }
+        } else {
+            for l in 0..W {
+                let (dx, dy) = (q[0] - x[l], q[1] - y[l]);
+                r2[l] = dx * dx + dy * dy;
+            }
+        }
+        for (l, r) in r2.iter().enumerate() {
+            buf[n] = (c + l) as u32;
+            n += (*r < support2 && *r > 1e-18) as usize;
+        }
+        c += W;
+    }
+    for k in full..len {
+        let dx = q[0] - xs[k];
+        let dy = q[1] - ys[k];
+        let dz = if D3 { q[2] - zs[k] } else { 0.0 };
+        let r2 = dx * dx + dy * dy + dz * dz;
         buf[n] = k as u32;
         n += (r2 < support2 && r2 > 1e-18) as usize;
     }
     n
+}
+
+#[inline(always)]
+fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, support2: Real, buf: &mut Vec<u32>) -> usize {
+    let q = (pa - shift).to3();
+    if D::D == 3 {
+        collect::<true>(q, xyz, s as usize, e as usize, support2, buf)
+    } else {
+        collect::<false>(q, xyz, s as usize, e as usize, support2, buf)
+    }
 }
 
 /// Run the fluid loop. `press_f`/`press_b` are the pressures of both sets; `body_moving[i]`
@@ -169,6 +234,8 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
     press_b: &[Real],
     inv_rho_f: &[Real],
     inv_rho_b: &[Real],
+    xyz_f: &Coords,
+    xyz_b: &Coords,
     ghost_vel: &[D::V],
     body_moving: &[bool],
     out: &mut [FluidOut<D>],
@@ -176,7 +243,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
     let support2 = kernel.support() * kernel.support();
     let nf = fluid.len();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>, Vec::<u32>::new()),
+        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>, Vec::<u32>::new(), Block::default()),
         |cache, (a, o)| {
             debug_assert!(a < nf);
             let cell = grid.fluid_cell[a];
@@ -184,7 +251,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
                 cache.0 = cell;
                 cache.1 = Some((grid.rows::<D>(cell, &grid.fluid_start), grid.rows::<D>(cell, &grid.bound_start)));
             }
-            let (Some((rows_f, rows_b)), buf) = (cache.1.as_ref(), &mut cache.2) else { return };
+            let (Some((rows_f, rows_b)), buf, block) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
             let pa = fluid.pos[a];
             let va = fluid.vel[a];
             let rho_a = fluid.rho[a];
@@ -193,53 +260,35 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
             let tau_a = fluid.tau[a];
             let mut acc = FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
             let mut sps_acc = D::V::ZERO;
-            // Fluid neighbours.
+            // Fluid neighbours: gathered, then evaluated LANES at a time.
+            block.clear();
             for r in 0..rows_f.len {
                 let (s, e) = rows_f.ranges[r];
                 let shift = rows_f.shifts[r];
-                let n = collect(pa, &fluid.pos[s as usize..e as usize], shift, support2, buf);
-                acc.neighbours += n as u32;
+                let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
                 for &k in &buf[..n] {
                     let b = s as usize + k as usize;
                     let dr = pa - (fluid.pos[b] + shift);
-                    let r2 = dr.length_squared();
-                    let fac = kernel.grad_factor(r2.sqrt());
-                    let grad = dr * fac;
-                    let dv = va - fluid.vel[b];
-                    let rho_b = fluid.rho[b];
-                    let inv_b = inv_rho_f[b];
-                    let inv_r2e = pair_momentum::<D>(
-                        cfg, dr, r2, grad, dv, dv, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
-                    );
-                    let vol_b = cfg.mass * inv_b;
-                    match cfg.delta {
-                        LoopDelta::None => {}
-                        LoopDelta::Molteni(coef) => {
-                            acc.ar += delta::term(coef, rho_a - rho_b, dr.dot(grad), inv_r2e, inv_b);
-                        }
-                        LoopDelta::Fourtakas(coef) => {
-                            let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                            acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
-                        }
-                    }
-                    if cfg.sps {
-                        // Strain rate: grad v_a = -sum_b V_b v_ab (x) grad_a W_ab (symmetric part).
-                        acc.strain = acc.strain.add_scaled(&D::sym_outer(dv, grad), -vol_b);
-                        let tb = fluid.tau[b];
-                        // sum_b m_b (tau_a/rho_a^2 + tau_b/rho_b^2) . grad_a W  (tau stored as tau/rho).
-                        sps_acc += tau_a.dot_vec(grad) * (cfg.mass * inv_a) + tb.dot_vec(grad) * vol_b;
-                    }
-                    if cfg.shifting {
-                        acc.gradc += grad * vol_b;
-                        acc.divr -= dr.dot(grad) * vol_b;
-                    }
+                    let tau = if cfg.sps { Some(&fluid.tau[b]) } else { None };
+                    block.push::<D>(dr, va - fluid.vel[b], fluid.rho[b], inv_rho_f[b], press_f[b], tau);
                 }
+            }
+            acc.neighbours += block.len() as u32;
+            let sums = block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
+            acc.ace += D::V::from3(sums.ace);
+            acc.ar += sums.ar;
+            acc.gradc += D::V::from3(sums.gradc);
+            acc.divr += sums.divr;
+            acc.visc = acc.visc.max(sums.visc);
+            if cfg.sps {
+                acc.strain.components_mut().copy_from_slice(&sums.strain[..<D::T as SymTensor>::N]);
+                sps_acc += D::V::from3(sums.sps);
             }
             // Boundary neighbours.
             for r in 0..rows_b.len {
                 let (s, e) = rows_b.ranges[r];
                 let shift = rows_b.shifts[r];
-                let n = collect(pa, &bound.pos[s as usize..e as usize], shift, support2, buf);
+                let n = collect_d::<D>(pa, shift, xyz_b, s, e, support2, buf);
                 acc.neighbours += n as u32;
                 for &k in &buf[..n] {
                     let b = s as usize + k as usize;
@@ -290,6 +339,7 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
     press_b: &[Real],
     inv_rho_f: &[Real],
     inv_rho_b: &[Real],
+    xyz_f: &Coords,
     ghost_vel: &[D::V],
     out: &mut [BoundOut<D>],
 ) {
@@ -318,7 +368,7 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(
             for r in 0..rows.len {
                 let (s, e) = rows.ranges[r];
                 let shift = rows.shifts[r];
-                let n = collect(pa, &fluid.pos[s as usize..e as usize], shift, support2, buf);
+                let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
                 for &k in &buf[..n] {
                     let b = s as usize + k as usize;
                     let dr = pa - (fluid.pos[b] + shift);

@@ -55,4 +55,18 @@ impl Kernel for CubicSpline {
             0.0
         }
     }
+
+    #[inline(always)]
+    fn grad_factor_branchless(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        let c = self.a_d * self.inv_h * self.inv_h;
+        let t = (2.0 - q).max(0.0);
+        let inner = c * (-3.0 + 2.25 * q);
+        let outer = -0.75 * c * t * t / q;
+        if q < 1.0 {
+            inner
+        } else {
+            outer
+        }
+    }
 }

@@ -25,6 +25,9 @@ pub trait Kernel: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// `(dW/dr) / r` (1/m^(D+2)), so that `grad_a W_ab = grad_factor(r) * r_ab`.
     /// Finite as r -> 0 for both kernels here.
     fn grad_factor(&self, r: Real) -> Real;
+    /// The same value computed without branches (both polynomial pieces and a select), for the
+    /// vectorised loops. Requires `r > 0`.
+    fn grad_factor_branchless(&self, r: Real) -> Real;
 }
 
 /// Kernel selection as written in scene files.
@@ -78,6 +81,7 @@ mod tests {
             let e = 2e-4f32;
             let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e) / r;
             let an = k.grad_factor(r);
+            assert!((k.grad_factor_branchless(r) - an).abs() <= 1e-5 * an.abs(), "branchless form differs at r={r}");
             assert!((fd - an).abs() <= 3e-3 * an.abs().max(1.0), "{k:?} r={r}: fd {fd} an {an}");
             assert!(an < 0.0, "kernel must decrease");
         }

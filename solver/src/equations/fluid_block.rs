@@ -1,0 +1,245 @@
+//! The fluid-fluid part of the fluid loop in a form the compiler vectorises.
+//!
+//! The hits of a particle's neighbour search are gathered into struct-of-arrays scratch
+//! (relative position, relative velocity, density, 1/density, pressure, SPS stress), padded to a
+//! multiple of [`LANES`] with inert entries beyond the support, and evaluated `LANES` pairs at a
+//! time into per-lane accumulators that are summed in a fixed order at the end: the same
+//! formulas as `pair_momentum`, without branches, so that LLVM emits packed SIMD (SSE2 by
+//! default, AVX2 with `-C target-cpu=native`), and still deterministic.
+
+use super::interaction::{LoopConfig, LoopDelta, LoopViscosity};
+use crate::kernels::Kernel;
+use crate::math::{Dim, Real, SymTensor, VectorOps};
+
+/// Pairs evaluated together.
+pub(crate) const LANES: usize = 8;
+
+/// Scratch for the fluid neighbours of one particle.
+#[derive(Default)]
+pub(crate) struct Block {
+    dr: [Vec<Real>; 3],
+    dv: [Vec<Real>; 3],
+    rho: Vec<Real>,
+    inv: Vec<Real>,
+    p: Vec<Real>,
+    tau: [Vec<Real>; 6],
+    len: usize,
+}
+
+/// Sums of the fluid-fluid pairs of one particle.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct BlockSums {
+    pub ace: [Real; 3],
+    pub ar: Real,
+    pub gradc: [Real; 3],
+    pub divr: Real,
+    pub visc: Real,
+    pub strain: [Real; 6],
+    pub sps: [Real; 3],
+}
+
+impl Block {
+    /// Start a new particle.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    fn ensure(&mut self, n: usize) {
+        if self.rho.len() < n {
+            let m = n.next_multiple_of(LANES) + LANES;
+            for v in self.dr.iter_mut().chain(self.dv.iter_mut()).chain(self.tau.iter_mut()) {
+                v.resize(m, 0.0);
+            }
+            self.rho.resize(m, 0.0);
+            self.inv.resize(m, 0.0);
+            self.p.resize(m, 0.0);
+        }
+    }
+
+    /// Append one neighbour.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn push<D: Dim>(&mut self, dr: D::V, dv: D::V, rho: Real, inv: Real, p: Real, tau: Option<&D::T>) {
+        let i = self.len;
+        self.ensure(i + 1);
+        for k in 0..D::D {
+            self.dr[k][i] = dr.get(k);
+            self.dv[k][i] = dv.get(k);
+        }
+        self.rho[i] = rho;
+        self.inv[i] = inv;
+        self.p[i] = p;
+        if let Some(t) = tau {
+            for (k, c) in t.components().iter().enumerate() {
+                self.tau[k][i] = *c;
+            }
+        }
+        self.len = i + 1;
+    }
+
+    /// Number of neighbours gathered.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Evaluate all gathered pairs for particle `a`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate<D: Dim, K: Kernel>(
+        &mut self,
+        cfg: &LoopConfig<D::V>,
+        kernel: &K,
+        rho_a: Real,
+        inv_a: Real,
+        p_a: Real,
+        tau_a: &D::T,
+    ) -> BlockSums {
+        let n = self.len;
+        let padded = n.next_multiple_of(LANES);
+        self.ensure(padded);
+        // Inert padding: beyond the support the kernel gradient is zero, so every term is.
+        for i in n..padded {
+            self.dr[0][i] = 4.0 * kernel.support();
+            for k in 1..3 {
+                self.dr[k][i] = 0.0;
+            }
+            for k in 0..3 {
+                self.dv[k][i] = 0.0;
+            }
+            self.rho[i] = cfg.rho0;
+            self.inv[i] = 1.0 / cfg.rho0;
+            self.p[i] = 0.0;
+            for t in self.tau.iter_mut() {
+                t[i] = 0.0;
+            }
+        }
+        let d3 = D::D == 3;
+        let m = cfg.mass;
+        let (alpha_c0_h, mass_4nu, laminar) = match cfg.viscosity {
+            LoopViscosity::Artificial(a) => (a, 0.0, false),
+            LoopViscosity::Laminar(l) => (0.0, l, true),
+        };
+        let (dcoef, fourtakas) = match cfg.delta {
+            LoopDelta::None => (0.0, false),
+            LoopDelta::Molteni(c) => (c, false),
+            LoopDelta::Fourtakas(c) => (c, true),
+        };
+        let g = cfg.gravity.to3();
+        let tau_a = tau_a.components();
+        let mut ta = [0.0; 6];
+        ta[..tau_a.len()].copy_from_slice(tau_a);
+        let c2 = cfg.inv_gamma * (cfg.inv_gamma - 1.0) * 0.5;
+        let c3 = c2 * (cfg.inv_gamma - 2.0) * (1.0 / 3.0);
+
+        let mut ace = [[0.0 as Real; LANES]; 3];
+        let mut ar = [0.0 as Real; LANES];
+        let mut gc = [[0.0 as Real; LANES]; 3];
+        let mut divr = [0.0 as Real; LANES];
+        let mut visc = [0.0 as Real; LANES];
+        let mut strain = [[0.0 as Real; LANES]; 6];
+        let mut sps = [[0.0 as Real; LANES]; 3];
+
+        // Feature switches as 0/1 factors keep the lane loop free of branches.
+        let k_lam = if laminar { mass_4nu } else { 0.0 };
+        let k_av = if laminar { 0.0 } else { alpha_c0_h };
+        let k_shift: Real = if cfg.shifting { 1.0 } else { 0.0 };
+        let k_hyd = if fourtakas { cfg.rho0_over_b } else { 0.0 };
+        let support4 = 4.0 * kernel.support();
+        for c in (0..padded).step_by(LANES) {
+            let mut x = [[0.0 as Real; LANES]; 3];
+            let mut v = [[0.0 as Real; LANES]; 3];
+            for k in 0..3 {
+                x[k].copy_from_slice(&self.dr[k][c..c + LANES]);
+                v[k].copy_from_slice(&self.dv[k][c..c + LANES]);
+            }
+            let mut rho_b = [0.0 as Real; LANES];
+            let mut inv_b = [0.0 as Real; LANES];
+            let mut p_b = [0.0 as Real; LANES];
+            rho_b.copy_from_slice(&self.rho[c..c + LANES]);
+            inv_b.copy_from_slice(&self.inv[c..c + LANES]);
+            p_b.copy_from_slice(&self.p[c..c + LANES]);
+            let mut fac = [0.0 as Real; LANES];
+            for l in 0..LANES {
+                let (dx, dy, dz) = (x[0][l], x[1][l], if d3 { x[2][l] } else { 0.0 });
+                let (ux, uy, uz) = (v[0][l], v[1][l], if d3 { v[2][l] } else { 0.0 });
+                let r2 = dx * dx + dy * dy + dz * dz;
+                let f_w = kernel.grad_factor_branchless(r2.sqrt().min(support4));
+                fac[l] = f_w;
+                let (gx, gy, gz) = (dx * f_w, dy * f_w, dz * f_w);
+                let dvg = ux * gx + uy * gy + uz * gz;
+                let rg = dx * gx + dy * gy + dz * gz;
+                let dvdr = ux * dx + uy * dy + uz * dz;
+                let inv_r2e = 1.0 / (r2 + cfg.eta2);
+                let inv_sum = 1.0 / (rho_a + rho_b[l]);
+                let prs = m * (p_a + p_b[l]) * inv_a * inv_b[l];
+                let pi = 2.0 * m * k_av * (-dvdr.min(0.0)) * inv_r2e * inv_sum;
+                let f = -prs - pi;
+                let lam = k_lam * rg * inv_r2e * inv_sum;
+                ace[0][l] += gx * f + ux * lam;
+                ace[1][l] += gy * f + uy * lam;
+                ace[2][l] += gz * f + uz * lam;
+                visc[l] = visc[l].max((cfg.h * dvdr * inv_r2e).abs());
+                let xh = k_hyd * (g[0] * dx + g[1] * dy + g[2] * dz);
+                let hyd = if cfg.hydro_taylor {
+                    cfg.rho0 * xh * (cfg.inv_gamma + xh * (c2 + xh * c3))
+                } else {
+                    super::delta::hydrostatic_drho(cfg.rho0, k_hyd, cfg.inv_gamma, g[0] * dx + g[1] * dy + g[2] * dz)
+                };
+                let drho = rho_a - rho_b[l] - hyd;
+                ar[l] += m * dvg + dcoef * drho * rg * inv_r2e * inv_b[l];
+                let vol_b = k_shift * m * inv_b[l];
+                gc[0][l] += gx * vol_b;
+                gc[1][l] += gy * vol_b;
+                gc[2][l] += gz * vol_b;
+                divr[l] -= rg * vol_b;
+            }
+            if cfg.sps {
+                let va = m * inv_a;
+                for l in 0..LANES {
+                    let i = c + l;
+                    let f_w = fac[l];
+                    let (gx, gy, gz) = (x[0][l] * f_w, x[1][l] * f_w, if d3 { x[2][l] * f_w } else { 0.0 });
+                    let (ux, uy, uz) = (v[0][l], v[1][l], if d3 { v[2][l] } else { 0.0 });
+                    let vol_b = m * inv_b[l];
+                    if d3 {
+                        let tb = [self.tau[0][i], self.tau[1][i], self.tau[2][i], self.tau[3][i], self.tau[4][i], self.tau[5][i]];
+                        strain[0][l] -= vol_b * ux * gx;
+                        strain[1][l] -= vol_b * 0.5 * (ux * gy + uy * gx);
+                        strain[2][l] -= vol_b * 0.5 * (ux * gz + uz * gx);
+                        strain[3][l] -= vol_b * uy * gy;
+                        strain[4][l] -= vol_b * 0.5 * (uy * gz + uz * gy);
+                        strain[5][l] -= vol_b * uz * gz;
+                        sps[0][l] += va * (ta[0] * gx + ta[1] * gy + ta[2] * gz) + vol_b * (tb[0] * gx + tb[1] * gy + tb[2] * gz);
+                        sps[1][l] += va * (ta[1] * gx + ta[3] * gy + ta[4] * gz) + vol_b * (tb[1] * gx + tb[3] * gy + tb[4] * gz);
+                        sps[2][l] += va * (ta[2] * gx + ta[4] * gy + ta[5] * gz) + vol_b * (tb[2] * gx + tb[4] * gy + tb[5] * gz);
+                    } else {
+                        let tb = [self.tau[0][i], self.tau[1][i], self.tau[2][i]];
+                        strain[0][l] -= vol_b * ux * gx;
+                        strain[1][l] -= vol_b * 0.5 * (ux * gy + uy * gx);
+                        strain[2][l] -= vol_b * uy * gy;
+                        sps[0][l] += va * (ta[0] * gx + ta[1] * gy) + vol_b * (tb[0] * gx + tb[1] * gy);
+                        sps[1][l] += va * (ta[1] * gx + ta[2] * gy) + vol_b * (tb[1] * gx + tb[2] * gy);
+                    }
+                }
+            }
+        }
+        let sum = |a: &[Real; LANES]| a.iter().fold(0.0, |s, x| s + x);
+        let mut out = BlockSums {
+            ace: [sum(&ace[0]), sum(&ace[1]), sum(&ace[2])],
+            ar: sum(&ar),
+            gradc: [sum(&gc[0]), sum(&gc[1]), sum(&gc[2])],
+            divr: sum(&divr),
+            visc: visc.iter().fold(0.0, |s: Real, x| s.max(*x)),
+            ..Default::default()
+        };
+        if cfg.sps {
+            for k in 0..6 {
+                out.strain[k] = sum(&strain[k]);
+            }
+            for k in 0..3 {
+                out.sps[k] = sum(&sps[k]);
+            }
+        }
+        out
+    }
+}
