@@ -84,8 +84,27 @@ impl Block {
     }
 
     /// Evaluate all gathered pairs for particle `a`.
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn evaluate<D: Dim, K: Kernel>(
+        &mut self,
+        cfg: &LoopConfig<D::V>,
+        kernel: &K,
+        rho_a: Real,
+        inv_a: Real,
+        p_a: Real,
+        tau_a: &D::T,
+    ) -> BlockSums {
+        if cfg.hydro_taylor {
+            self.evaluate_with::<D, K, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        } else {
+            self.evaluate_with::<D, K, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        }
+    }
+
+    /// `TAYLOR`: the Fourtakas hydrostatic term by its Taylor form (branch-free) or by `powf`.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool>(
         &mut self,
         cfg: &LoopConfig<D::V>,
         kernel: &K,
@@ -180,7 +199,7 @@ impl Block {
                 ace[2][l] += gz * f + uz * lam;
                 visc[l] = visc[l].max((cfg.h * dvdr * inv_r2e).abs());
                 let xh = k_hyd * (g[0] * dx + g[1] * dy + g[2] * dz);
-                let hyd = if cfg.hydro_taylor {
+                let hyd = if TAYLOR {
                     cfg.rho0 * xh * (cfg.inv_gamma + xh * (c2 + xh * c3))
                 } else {
                     super::delta::hydrostatic_drho(cfg.rho0, k_hyd, cfg.inv_gamma, g[0] * dx + g[1] * dy + g[2] * dz)
