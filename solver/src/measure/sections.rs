@@ -46,8 +46,8 @@ pub struct Section {
     pub center: [f64; 3],
     /// Normal: flow along it counts positive.
     pub normal: [f64; 3],
-    /// Outline.
-    #[serde(flatten)]
+    /// Outline, e.g. `{ shape = "disc", radius = 0.075 }` or
+    /// `{ shape = "rectangle", u = [0, 1, 0], half_u = 0.05, half_v = 0.01 }`.
     pub outline: SectionShape,
     /// Slab thickness (m); default 2h.
     #[serde(default)]
