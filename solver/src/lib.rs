@@ -24,6 +24,7 @@ pub mod params;
 pub mod particles;
 pub mod scene;
 pub mod simulation;
+pub mod study;
 
 pub use error::{Result, SolverError};
 pub use math::{Dim, D2, D3};

@@ -127,6 +127,9 @@ impl Scene {
                 }
             }
             let pts: Vec<[f64; 3]> = nodes.into_iter().filter(|n| occupied.insert(*n)).map(|n| lat.point(n)).collect();
+            if pts.is_empty() && f.optional {
+                continue;
+            }
             if pts.is_empty() {
                 return Err(SolverError::SceneValue {
                     file: self.file.clone(),
@@ -136,6 +139,14 @@ impl Scene {
                 });
             }
             sim.add_fluid(&pts, f.velocity);
+        }
+        if sim.fluid().is_empty() {
+            return Err(SolverError::SceneValue {
+                file: self.file.clone(),
+                field: "fluid".into(),
+                value: "all regions".into(),
+                allowed: "generate no fluid particles at this dp".into(),
+            });
         }
         if let Some(z) = self.initial.hydrostatic_surface {
             sim.set_hydrostatic_density(z);

@@ -382,6 +382,10 @@ pub struct FluidSpec {
     /// Initial velocity (m/s).
     #[serde(default)]
     pub velocity: [f64; 3],
+    /// The region may hold no lattice node at coarse resolutions (a film thinner than dp,
+    /// like a wet bed): then it is left out instead of being an error.
+    #[serde(default)]
+    pub optional: bool,
 }
 
 /// Flood-fill settings.

@@ -5,7 +5,7 @@ use std::io::Write;
 
 use crate::bodies::Body;
 use crate::error::Result;
-use crate::math::Dim;
+use crate::math::{Dim, VectorOps};
 use crate::measure::{ProbeValue, Section, SectionValue};
 use crate::particles::ParticleSet;
 use crate::simulation::{BodyId, PhaseTimes, Setup, Simulation, StepInfo};
@@ -59,6 +59,21 @@ pub trait DynSimulation: Send {
     fn read_checkpoint(&mut self, bytes: &[u8], path: &std::path::Path) -> Result<()>;
     /// Fingerprint of the full state (for determinism checks).
     fn state_hash(&self) -> u64;
+    /// Fluid positions (m), velocities (m/s) and densities (kg/m^3), widened to 3 components.
+    fn fluid_snapshot(&self) -> FluidSnapshot;
+    /// Fluid density as a fraction of rho0: the `q`-quantile of |rho/rho0 - 1| (0 <= q <= 1).
+    fn density_deviation_quantile(&self, q: f64) -> f64;
+}
+
+/// A copy of the fluid state for post-processing.
+#[derive(Clone, Debug, Default)]
+pub struct FluidSnapshot {
+    /// Positions (m).
+    pub pos: Vec<[f64; 3]>,
+    /// Velocities (m/s).
+    pub vel: Vec<[f64; 3]>,
+    /// Densities (kg/m^3).
+    pub rho: Vec<f64>,
 }
 
 impl<D: Dim> DynSimulation for Simulation<D> {
@@ -127,5 +142,23 @@ impl<D: Dim> DynSimulation for Simulation<D> {
     }
     fn state_hash(&self) -> u64 {
         crate::io::checkpoint::state_hash(self)
+    }
+    fn fluid_snapshot(&self) -> FluidSnapshot {
+        let f = self.fluid();
+        FluidSnapshot {
+            pos: f.pos64.iter().map(|p| p.to3()).collect(),
+            vel: f.vel.iter().map(|v| v.to3().map(|x| x as f64)).collect(),
+            rho: f.rho.iter().map(|r| *r as f64).collect(),
+        }
+    }
+    fn density_deviation_quantile(&self, q: f64) -> f64 {
+        let rho0 = self.constants().rho0 as f64;
+        let mut d: Vec<f64> = self.fluid().rho.iter().map(|r| (*r as f64 / rho0 - 1.0).abs()).collect();
+        if d.is_empty() {
+            return 0.0;
+        }
+        let k = ((d.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+        let (_, v, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+        *v
     }
 }

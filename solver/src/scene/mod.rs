@@ -9,4 +9,4 @@ mod dynamic;
 
 pub use build::build;
 pub use description::*;
-pub use dynamic::{AnySimulation, DynSimulation};
+pub use dynamic::{AnySimulation, DynSimulation, FluidSnapshot};

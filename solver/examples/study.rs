@@ -1,0 +1,55 @@
+//! Run a study: a matrix of scene variants with cost, error and outcome per run.
+//!
+//! ```text
+//! cargo run --release -p pumpsph-solver --example study -- STUDY.toml [--out DIR]
+//! ```
+//! Writes `DIR/<name>.csv`, `.md` and SVG charts (default DIR: `out/studies`).
+
+use std::path::PathBuf;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mut study = None;
+    let mut out = PathBuf::from("out/studies");
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => match args.next() {
+                Some(d) => out = PathBuf::from(d),
+                None => {
+                    eprintln!("--out needs a directory");
+                    std::process::exit(2);
+                }
+            },
+            "-h" | "--help" => {
+                println!("usage: study STUDY.toml [--out DIR]");
+                return;
+            }
+            s => study = Some(PathBuf::from(s)),
+        }
+    }
+    let Some(study) = study else {
+        eprintln!("usage: study STUDY.toml [--out DIR]");
+        std::process::exit(2);
+    };
+    let started = std::time::Instant::now();
+    let res = pumpsph_solver::study::run_study(&study, &out, |i, n, r| {
+        let m: Vec<String> = r.metrics.iter().map(|(k, v)| format!("{k}={v:.4}")).collect();
+        println!(
+            "[{i}/{n}] {:<40} {:>8} particles {:>7} steps {:>8.1} s  {} {}  {}",
+            r.labels.join(" / "),
+            r.particles,
+            r.steps,
+            r.wall_s,
+            r.outcome.class(),
+            r.outcome.detail(),
+            m.join(" ")
+        );
+    });
+    match res {
+        Ok(r) => println!("{} runs in {:.0} s; results in {}", r.len(), started.elapsed().as_secs_f64(), out.display()),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}

@@ -1,0 +1,273 @@
+//! Validation cases: what each measures during a run and the error measures it reports.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::analytic::dambreak::{load_surge_front_from_dir, SurgeFrontSource};
+use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, shift_time};
+use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
+use crate::analytic::yeh_petroff::YehPetroffSource;
+use crate::scene::{DynSimulation, Scene};
+
+/// The validation case of a study, with its reference parameters.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Case {
+    /// Cost and stability only.
+    None,
+    /// Start-up Poiseuille flow (Morris et al. 1997): L2 error of the row-averaged velocity.
+    Poiseuille {
+        /// Channel width (m).
+        width: f64,
+        /// Kinematic viscosity (m^2/s).
+        nu: f64,
+        /// Body force (m/s^2).
+        force: f64,
+        /// Extra times (s) at which the L2 error is also reported.
+        #[serde(default)]
+        times: Vec<f64>,
+    },
+    /// Start-up Couette flow (Morris et al. 1997).
+    Couette {
+        /// Channel width (m).
+        width: f64,
+        /// Kinematic viscosity (m^2/s).
+        nu: f64,
+        /// Plate speed (m/s).
+        v0: f64,
+        /// Extra times (s) at which the L2 error is also reported.
+        #[serde(default)]
+        times: Vec<f64>,
+    },
+    /// Still water: pressure at the first probe against rho g (H - z), rms speed.
+    StillWater {
+        /// Free-surface height (m).
+        surface: f64,
+    },
+    /// 2D dam break: surge front against Martin & Moyce (primary) and Koshizuka & Oka.
+    Dambreak2d {
+        /// Column width a (m).
+        a: f64,
+        /// Validation data folder; default the repository's tests/data.
+        #[serde(default)]
+        data_dir: Option<PathBuf>,
+    },
+    /// 3D dam break on a column (Yeh & Petroff): horizontal force on `body` and horizontal
+    /// velocity at the first probe, with the paper's N and M.
+    YehPetroff {
+        /// The obstacle body.
+        body: String,
+        /// Validation data folder; default the repository's tests/data.
+        #[serde(default)]
+        data_dir: Option<PathBuf>,
+    },
+}
+
+fn default_data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
+}
+
+/// Collects a case's time series during a run and computes its error measures at the end.
+pub struct Evaluator {
+    case: Case,
+    dp: f64,
+    series: Vec<(f64, [f64; 4])>,
+    extra: Vec<(String, f64)>,
+    pending_times: Vec<f64>,
+    probe: Option<[f64; 3]>,
+    probe_pressure: Vec<f64>,
+    p_scale: f64,
+    /// The metric the charts use as "the error" of this case.
+    pub primary: &'static str,
+}
+
+impl Evaluator {
+    /// Prepare for a scene.
+    pub fn new(case: &Case, scene: &Scene) -> Self {
+        let primary = match case {
+            Case::None => "",
+            Case::Poiseuille { .. } | Case::Couette { .. } => "l2_final",
+            Case::StillWater { .. } => "pressure_error",
+            Case::Dambreak2d { .. } => "front_mm_mean_rel",
+            Case::YehPetroff { .. } => "force_n",
+        };
+        let pending_times = match case {
+            Case::Poiseuille { times, .. } | Case::Couette { times, .. } => {
+                let mut t = times.clone();
+                t.sort_by(|a, b| b.total_cmp(a));
+                t
+            }
+            _ => Vec::new(),
+        };
+        let g = scene.physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        Evaluator {
+            case: case.clone(),
+            dp: scene.numerics.dp,
+            series: Vec::new(),
+            extra: Vec::new(),
+            pending_times,
+            probe: scene.probes.first().map(|p| p.point),
+            probe_pressure: Vec::new(),
+            p_scale: scene.physics.rho0 * scene.physics.speed_ref * scene.physics.speed_ref.max(if g > 0.0 { 0.0 } else { 1.0 }),
+            primary,
+        }
+    }
+
+    fn profile_l2(&self, sim: &dyn DynSimulation) -> f64 {
+        let snap = sim.fluid_snapshot();
+        let (width, exact): (f64, Box<dyn Fn(f64, f64) -> f64>) = match self.case {
+            Case::Poiseuille { width, nu, force, .. } => (width, Box::new(move |y, t| poiseuille_startup_converged(y, t, width, nu, force))),
+            Case::Couette { width, nu, v0, .. } => (width, Box::new(move |y, t| couette_startup_converged(y, t, width, nu, v0))),
+            _ => return f64::NAN,
+        };
+        let n = (width / self.dp).round().max(1.0) as usize;
+        let mut sum = vec![0.0; n];
+        let mut cnt = vec![0usize; n];
+        for (p, v) in snap.pos.iter().zip(&snap.vel) {
+            let j = ((p[1] / self.dp).floor().max(0.0) as usize).min(n - 1);
+            sum[j] += v[0];
+            cnt[j] += 1;
+        }
+        let t = sim.time();
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 0..n {
+            if cnt[j] > 0 {
+                let ue = exact((j as f64 + 0.5) * self.dp, t);
+                num += (sum[j] / cnt[j] as f64 - ue).powi(2);
+                den += ue * ue;
+            }
+        }
+        if den > 0.0 {
+            (num / den).sqrt()
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// Record a sample of the running simulation.
+    pub fn sample(&mut self, sim: &dyn DynSimulation) {
+        let t = sim.time();
+        if let Some(p) = self.probe {
+            self.probe_pressure.push(sim.probe(p).pressure);
+        }
+        match &self.case {
+            Case::None | Case::StillWater { .. } => {}
+            Case::Poiseuille { .. } | Case::Couette { .. } => {
+                while let Some(&next) = self.pending_times.last() {
+                    if t + 1e-12 < next {
+                        break;
+                    }
+                    self.pending_times.pop();
+                    let e = self.profile_l2(sim);
+                    self.extra.push((format!("l2_t{next}"), e));
+                }
+            }
+            Case::Dambreak2d { .. } => {
+                let snap = sim.fluid_snapshot();
+                let xf = snap.pos.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * self.dp;
+                self.series.push((t, [xf, 0.0, 0.0, 0.0]));
+            }
+            Case::YehPetroff { body, .. } => {
+                let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
+                let u = self.probe.map(|p| sim.probe(p).velocity[0]).unwrap_or(f64::NAN);
+                self.series.push((t, [fx, if u.is_finite() { u } else { 0.0 }, 0.0, 0.0]));
+            }
+        }
+    }
+
+    /// Pressure noise at the first probe: rms of the second difference over `p_scale`
+    /// (None without a probe or with fewer than 3 wet samples).
+    pub fn pressure_noise(&self) -> Option<f64> {
+        let p: Vec<f64> = self.probe_pressure.iter().copied().filter(|x| x.is_finite()).collect();
+        if p.len() < 3 || self.p_scale <= 0.0 {
+            return None;
+        }
+        let s: f64 = p.windows(3).map(|w| (w[1] - 0.5 * (w[0] + w[2])).powi(2)).sum::<f64>() / (p.len() - 2) as f64;
+        Some(s.sqrt() / self.p_scale)
+    }
+
+    /// Error measures at the end of a run (name, value).
+    pub fn finish(&self, sim: &dyn DynSimulation) -> Vec<(String, f64)> {
+        let mut out = self.extra.clone();
+        match &self.case {
+            Case::None => {}
+            Case::Poiseuille { .. } | Case::Couette { .. } => out.push(("l2_final".into(), self.profile_l2(sim))),
+            Case::StillWater { surface } => {
+                if let Some(p) = self.probe {
+                    let g = sim.setup().physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let d = sim.dim();
+                    let expect = sim.setup().physics.rho0 * g * (surface - p[d - 1]);
+                    let got = sim.probe(p).pressure;
+                    out.push(("pressure_error".into(), (got - expect).abs() / expect));
+                }
+                let snap = sim.fluid_snapshot();
+                let v2: f64 = snap.vel.iter().map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sum::<f64>();
+                out.push(("rms_speed".into(), (v2 / snap.vel.len().max(1) as f64).sqrt()));
+            }
+            Case::Dambreak2d { a, data_dir } => {
+                let dir = data_dir.clone().unwrap_or_else(default_data_dir);
+                let g = 9.81;
+                let sim_z: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (t * (2.0 * g / a).sqrt(), v[0] / a)).collect();
+                for (name, src) in [("mm", SurgeFrontSource::MartinMoyceA225), ("ko", SurgeFrontSource::KoshizukaOkaExperiment)] {
+                    let Ok(exp) = load_surge_front_from_dir(&dir, src) else { continue };
+                    let mut errs = Vec::new();
+                    let mut abs_mm = Vec::new();
+                    for (ts, z) in exp {
+                        if let Some(zs) = interp_series(&sim_z, ts) {
+                            errs.push((zs - z) / z);
+                            abs_mm.push((zs - z).abs() * a * 1000.0);
+                        }
+                    }
+                    if !errs.is_empty() {
+                        let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len() as f64;
+                        let max = errs.iter().map(|e| e.abs()).fold(0.0, f64::max);
+                        let bias = errs.iter().sum::<f64>() / errs.len() as f64;
+                        out.push((format!("front_{name}_mean_rel"), mean));
+                        out.push((format!("front_{name}_max_rel"), max));
+                        out.push((format!("front_{name}_bias"), bias));
+                        out.push((format!("front_{name}_samples"), errs.len() as f64));
+                        if name == "mm" {
+                            out.push(("front_error_mm".into(), abs_mm.iter().sum::<f64>() / abs_mm.len() as f64));
+                        }
+                    }
+                }
+            }
+            Case::YehPetroff { data_dir, .. } => {
+                let dir = data_dir.clone().unwrap_or_else(default_data_dir);
+                let force: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
+                let vel: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[1])).collect();
+                if let Some((tp, fp)) = force.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)) {
+                    out.push(("force_peak_n".into(), fp));
+                    out.push(("force_peak_time_s".into(), tp));
+                }
+                if let Some(ti) = first_crossing_time(&force, 1.0) {
+                    out.push(("impact_time_s".into(), ti));
+                }
+                if let Ok(exp) = YehPetroffSource::PysphForce.load_from_dir(&dir) {
+                    if let Ok(s) = n_m_measures(&force, &exp) {
+                        out.push(("force_n".into(), s.n));
+                        out.push(("force_m".into(), s.m));
+                        out.push(("force_samples".into(), s.samples_used as f64));
+                    }
+                }
+                if let (Ok(exp), Some(ta)) = (YehPetroffSource::PysphVelocity.load_from_dir(&dir), first_crossing_time(&vel, 1.0)) {
+                    // The digitised velocity's time origin is the bore's arrival: align ours.
+                    let shifted = shift_time(&vel, -ta);
+                    if let Ok(s) = n_m_measures(&shifted, &exp) {
+                        out.push(("velocity_n".into(), s.n));
+                        out.push(("velocity_m".into(), s.m));
+                        out.push(("velocity_arrival_s".into(), ta));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The sampled series (time, values) for plotting: dam-break front (m), or force (N) and
+    /// velocity (m/s).
+    pub fn series(&self) -> &[(f64, [f64; 4])] {
+        &self.series
+    }
+}

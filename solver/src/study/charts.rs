@@ -1,0 +1,157 @@
+//! SVG charts of a study (plotters, SVG backend: no fonts or system libraries needed).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::run::RunRecord;
+use super::spec::StudySpec;
+use crate::error::{Result, SolverError};
+
+fn err(path: &Path, e: impl std::fmt::Display) -> SolverError {
+    SolverError::io(path, std::io::Error::other(e.to_string()))
+}
+
+fn color_of(class: &str) -> RGBColor {
+    match class {
+        "completed" => RGBColor(30, 130, 60),
+        "degraded" => RGBColor(230, 150, 20),
+        _ => RGBColor(200, 30, 30),
+    }
+}
+
+/// Indices of the Pareto-optimal runs (no other run is both cheaper and more accurate).
+pub(crate) fn pareto(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len()).collect();
+    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    let mut best = f64::INFINITY;
+    let mut out = Vec::new();
+    for i in idx {
+        if points[i].1 < best {
+            best = points[i].1;
+            out.push(i);
+        }
+    }
+    out
+}
+
+fn log_range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = v.filter(|x| x.is_finite() && *x > 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    if lo.is_finite() && hi > 0.0 {
+        Some((lo / 1.5, hi * 1.5))
+    } else {
+        None
+    }
+}
+
+/// Error against wall time (Pareto front marked), error against resolution, stability map.
+pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &str) -> Result<()> {
+    let label = |r: &RunRecord| r.labels.join(" / ");
+    // 1. Error against wall time.
+    let pts: Vec<(f64, f64, usize)> = records
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| Some((r.wall_s, r.metric(primary)?, i)))
+        .filter(|(w, e, _)| *w > 0.0 && e.is_finite() && *e > 0.0)
+        .collect();
+    if !primary.is_empty() && !pts.is_empty() {
+        let path = out.join(format!("{}_error_vs_cost.svg", spec.study.name));
+        let (x0, x1) = log_range(pts.iter().map(|p| p.0)).unwrap_or((0.1, 10.0));
+        let (y0, y1) = log_range(pts.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
+        let root = SVGBackend::new(&path, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&path, e))?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(format!("{}: {primary} against wall time", spec.study.name), ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| err(&path, e))?;
+        ch.configure_mesh().x_desc("wall time per run (s)").y_desc(primary).draw().map_err(|e| err(&path, e))?;
+        let front = pareto(&pts.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
+        ch.draw_series(LineSeries::new(front.iter().map(|&i| (pts[i].0, pts[i].1)), BLUE.stroke_width(2)))
+            .map_err(|e| err(&path, e))?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        for (w, e, i) in &pts {
+            let r = &records[*i];
+            let c = color_of(r.outcome.class());
+            ch.draw_series(std::iter::once(Circle::new((*w, *e), 5, c.filled()))).map_err(|e| err(&path, e))?;
+            ch.draw_series(std::iter::once(Text::new(label(r), (*w, *e), ("sans-serif", 11)))).map_err(|e| err(&path, e))?;
+        }
+        ch.configure_series_labels().border_style(BLACK).draw().map_err(|e| err(&path, e))?;
+        root.present().map_err(|e| err(&path, e))?;
+    }
+    // 2. Error against resolution.
+    let rp: Vec<(f64, f64, usize)> = records
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| Some((r.dp?, r.metric(primary)?, i)))
+        .filter(|(d, e, _)| *d > 0.0 && e.is_finite() && *e > 0.0)
+        .collect();
+    if !primary.is_empty() && !rp.is_empty() {
+        let path = out.join(format!("{}_error_vs_dp.svg", spec.study.name));
+        let (x0, x1) = log_range(rp.iter().map(|p| p.0)).unwrap_or((1e-3, 1e-1));
+        let (y0, y1) = log_range(rp.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
+        let root = SVGBackend::new(&path, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&path, e))?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(format!("{}: {primary} against particle spacing", spec.study.name), ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| err(&path, e))?;
+        ch.configure_mesh().x_desc("dp (m)").y_desc(primary).draw().map_err(|e| err(&path, e))?;
+        for (d, e, i) in &rp {
+            let r = &records[*i];
+            ch.draw_series(std::iter::once(Circle::new((*d, *e), 5, color_of(r.outcome.class()).filled())))
+                .map_err(|e| err(&path, e))?;
+            ch.draw_series(std::iter::once(Text::new(label(r), (*d, *e), ("sans-serif", 11)))).map_err(|e| err(&path, e))?;
+        }
+        root.present().map_err(|e| err(&path, e))?;
+    }
+    // 3. Stability map: first axis against the second (or against run index).
+    if !records.is_empty() {
+        let path = out.join(format!("{}_stability.svg", spec.study.name));
+        let ax0: Vec<String> = spec.axes.first().map(|a| a.values.iter().map(|v| v.label.clone()).collect()).unwrap_or_default();
+        let ax1: Vec<String> = spec.axes.get(1).map(|a| a.values.iter().map(|v| v.label.clone()).collect()).unwrap_or_else(|| vec![String::new()]);
+        let h = 120 + 40 * ax1.len() as u32;
+        let w = 260 + 150 * ax0.len().max(1) as u32;
+        let root = SVGBackend::new(&path, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&path, e))?;
+        let title = format!("{}: outcome (green completed, orange degraded, red failed)", spec.study.name);
+        root.draw(&Text::new(title, (10, 10), ("sans-serif", 16))).map_err(|e| err(&path, e))?;
+        for (j, l) in ax1.iter().enumerate() {
+            root.draw(&Text::new(l.clone(), (10, 70 + 40 * j as i32), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
+        }
+        for (i, l) in ax0.iter().enumerate() {
+            root.draw(&Text::new(l.clone(), (250 + 150 * i as i32, 40), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
+        }
+        for r in records {
+            let i = ax0.iter().position(|l| r.labels.first() == Some(l)).unwrap_or(0) as i32;
+            let j = ax1.iter().position(|l| r.labels.get(1) == Some(l)).unwrap_or(0) as i32;
+            let (x, y) = (250 + 150 * i, 60 + 40 * j);
+            root.draw(&Rectangle::new([(x, y), (x + 140, y + 30)], color_of(r.outcome.class()).filled()))
+                .map_err(|e| err(&path, e))?;
+            let txt = match &r.outcome {
+                super::run::Outcome::Failed { time, .. } => format!("failed t={time:.3}s"),
+                o => o.class().to_string(),
+            };
+            root.draw(&Text::new(txt, (x + 4, y + 8), ("sans-serif", 11).into_font().color(&WHITE))).map_err(|e| err(&path, e))?;
+        }
+        root.present().map_err(|e| err(&path, e))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pareto;
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_runs() {
+        let pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.2), (0.5, 0.9), (4.0, 0.25)];
+        assert_eq!(pareto(&pts), vec![3, 0, 2]);
+    }
+}

@@ -1,0 +1,16 @@
+//! Studies: a matrix of scene variants (resolution x method x numerical settings) run one after
+//! another, each recorded with its cost (particles, steps, wall time, particle-steps per second),
+//! the error measures of its validation case, and its outcome (completed, degraded, failed);
+//! written as CSV, a markdown table, and SVG charts (error against wall time with the Pareto
+//! front, error against resolution, and the stability map).
+//!
+//! This is the caller layer of the solver: it reads scene files and writes result files.
+
+mod cases;
+mod charts;
+mod run;
+mod spec;
+
+pub use cases::{Case, Evaluator};
+pub use run::{classify, run_study, run_variant, Outcome, RunRecord};
+pub use spec::{apply_overrides, AxisSpec, AxisValue, ClassifySpec, StudySpec};

@@ -1,0 +1,267 @@
+//! Running a study and writing its results.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::cases::Evaluator;
+use super::spec::{apply_overrides, ClassifySpec, StudySpec};
+use crate::error::{Result, SolverError};
+use crate::scene::{build, DynSimulation, Scene};
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// Reached the end time within the thresholds.
+    Completed,
+    /// Reached the end time but crossed a threshold (the reasons).
+    Degraded(Vec<String>),
+    /// Stopped early: time (s), step, reason.
+    Failed {
+        /// Simulated time of the failure (s).
+        time: f64,
+        /// Step of the failure.
+        step: u64,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl Outcome {
+    /// "completed", "degraded" or "failed".
+    pub fn class(&self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Degraded(_) => "degraded",
+            Outcome::Failed { .. } => "failed",
+        }
+    }
+
+    /// Human-readable detail.
+    pub fn detail(&self) -> String {
+        match self {
+            Outcome::Completed => String::new(),
+            Outcome::Degraded(r) => r.join("; "),
+            Outcome::Failed { time, step, reason } => format!("t = {time:.4} s, step {step}: {reason}"),
+        }
+    }
+}
+
+/// One run of a study.
+#[derive(Clone, Debug)]
+pub struct RunRecord {
+    /// Labels along the axes.
+    pub labels: Vec<String>,
+    /// Resolution (m), if known.
+    pub dp: Option<f64>,
+    /// Particles (fluid + boundary) at the start.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub sim_time: f64,
+    /// Wall time of the time loop (s).
+    pub wall_s: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// Error measures of the case.
+    pub metrics: Vec<(String, f64)>,
+    /// Outcome.
+    pub outcome: Outcome,
+}
+
+impl RunRecord {
+    /// A metric by name.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        self.metrics.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+    }
+}
+
+/// Classify a run that reached its end from its state and the evaluator's series.
+pub fn classify(sim: &dyn DynSimulation, eval: &Evaluator, c: &ClassifySpec) -> Outcome {
+    let mut reasons = Vec::new();
+    if c.lost_particles_degrade && sim.particles_lost() > 0 {
+        reasons.push(format!("{} particles lost", sim.particles_lost()));
+    }
+    let dens = sim.density_deviation_quantile(0.99);
+    if dens > c.density_error_max {
+        reasons.push(format!("density error {:.2} % > {:.2} %", dens * 100.0, c.density_error_max * 100.0));
+    }
+    if let Some(n) = eval.pressure_noise() {
+        if n > c.pressure_noise_max {
+            reasons.push(format!("pressure noise {n:.3} > {:.3}", c.pressure_noise_max));
+        }
+    }
+    if reasons.is_empty() {
+        Outcome::Completed
+    } else {
+        Outcome::Degraded(reasons)
+    }
+}
+
+/// Run one variant: build, step to the end (or failure, or the wall budget), evaluate.
+pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Option<f64>) -> Result<RunRecord> {
+    let mut sim = build(scene)?;
+    let particles = sim.fluid_count() + sim.boundary_count();
+    let mut eval = Evaluator::new(&spec.case, scene);
+    let end = spec.study.end_time.unwrap_or(scene.run.end_time);
+    let mut next_sample = 0.0;
+    let t0 = Instant::now();
+    let mut p_steps = 0.0f64;
+    let mut outcome = None;
+    eval.sample(sim.as_ref());
+    while sim.time() < end {
+        let t = sim.time();
+        for b in &scene.bodies {
+            if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
+                sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
+            }
+        }
+        let n = (sim.fluid_count() + sim.boundary_count()) as f64;
+        match sim.step() {
+            Ok(_) => p_steps += n,
+            Err(SolverError::Blowup { time, step, kind }) => {
+                outcome = Some(Outcome::Failed { time, step, reason: kind.to_string() });
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+        if sim.time() >= next_sample {
+            next_sample += spec.study.sample_every;
+            eval.sample(sim.as_ref());
+        }
+        if t0.elapsed().as_secs_f64() > spec.study.max_wall_s {
+            outcome = Some(Outcome::Failed {
+                time: sim.time(),
+                step: sim.step_count(),
+                reason: format!("wall budget of {} s exhausted", spec.study.max_wall_s),
+            });
+            break;
+        }
+    }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let metrics = eval.finish(sim.as_ref());
+    let outcome = outcome.unwrap_or_else(|| classify(sim.as_ref(), &eval, &spec.classify));
+    Ok(RunRecord {
+        labels,
+        dp: dp.or(Some(scene.numerics.dp)),
+        particles,
+        steps: sim.step_count(),
+        sim_time: sim.time(),
+        wall_s,
+        particle_steps_per_second: if wall_s > 0.0 { p_steps / wall_s } else { 0.0 },
+        metrics,
+        outcome,
+    })
+}
+
+/// Run every variant of a study file and write `<out>/<name>.csv`, `.md` and the charts.
+/// `progress` is called after each run.
+pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(usize, usize, &RunRecord)) -> Result<Vec<RunRecord>> {
+    let spec = StudySpec::load(path)?;
+    let scene_path = spec.base_dir.join(&spec.study.scene);
+    let text = std::fs::read_to_string(&scene_path).map_err(|e| SolverError::io(&scene_path, e))?;
+    let base: toml::Table = toml::from_str(&text)
+        .map_err(|e| SolverError::SceneSyntax { file: scene_path.display().to_string(), message: e.to_string() })?;
+    let variants = spec.variants();
+    let total = variants.len();
+    let mut records = Vec::new();
+    for (i, (labels, set, dp)) in variants.into_iter().enumerate() {
+        let mut table = base.clone();
+        let file = format!("{} [{}]", scene_path.display(), labels.join(", "));
+        apply_overrides(&mut table, &set, &file)?;
+        let body = toml::to_string(&table).map_err(|e| SolverError::InvalidArgument(e.to_string()))?;
+        let scene = Scene::from_toml(&body, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
+        let rec = match run_variant(&spec, &scene, labels.clone(), dp) {
+            Ok(r) => r,
+            // A variant that cannot even be built (e.g. a gap narrower than the lattice) is a
+            // failure of that setting, not of the study.
+            Err(e) => RunRecord {
+                labels,
+                dp,
+                particles: 0,
+                steps: 0,
+                sim_time: 0.0,
+                wall_s: 0.0,
+                particle_steps_per_second: 0.0,
+                metrics: Vec::new(),
+                outcome: Outcome::Failed { time: 0.0, step: 0, reason: e.to_string() },
+            },
+        };
+        progress(i + 1, total, &rec);
+        records.push(rec);
+    }
+    std::fs::create_dir_all(out).map_err(|e| SolverError::io(out, e))?;
+    let stem = out.join(&spec.study.name);
+    write_file(&stem.with_extension("csv"), |w| write_csv(w, &spec, &records))?;
+    write_file(&stem.with_extension("md"), |w| write_markdown(w, &spec, &records))?;
+    let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
+    super::charts::write_all(out, &spec, &records, primary)?;
+    Ok(records)
+}
+
+fn write_file(path: &PathBuf, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| SolverError::io(path, e))?);
+    f(&mut file).map_err(|e| SolverError::io(path, e))?;
+    file.flush().map_err(|e| SolverError::io(path, e))
+}
+
+fn metric_names(records: &[RunRecord]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for r in records {
+        for (n, _) in &r.metrics {
+            if !names.contains(n) {
+                names.push(n.clone());
+            }
+        }
+    }
+    names
+}
+
+fn write_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std::io::Result<()> {
+    let names = metric_names(records);
+    let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
+    head.extend(["dp_m", "particles", "steps", "sim_time_s", "wall_s", "particle_steps_per_s", "outcome", "detail"].map(String::from));
+    head.extend(names.iter().cloned());
+    writeln!(w, "{}", head.join(","))?;
+    for r in records {
+        let mut row: Vec<String> = r.labels.iter().map(|l| format!("\"{l}\"")).collect();
+        row.push(r.dp.map(|d| format!("{d:e}")).unwrap_or_default());
+        row.push(r.particles.to_string());
+        row.push(r.steps.to_string());
+        row.push(format!("{:.6}", r.sim_time));
+        row.push(format!("{:.3}", r.wall_s));
+        row.push(format!("{:.0}", r.particle_steps_per_second));
+        row.push(r.outcome.class().into());
+        row.push(format!("\"{}\"", r.outcome.detail().replace('"', "'")));
+        for n in &names {
+            row.push(r.metric(n).map(|v| format!("{v:.6e}")).unwrap_or_default());
+        }
+        writeln!(w, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+fn write_markdown(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std::io::Result<()> {
+    let names = metric_names(records);
+    writeln!(w, "# Study `{}`\n\n{}\n", spec.study.name, spec.study.description)?;
+    let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
+    head.extend(["particles", "steps", "wall s", "particle-steps/s", "outcome"].map(String::from));
+    head.extend(names.iter().cloned());
+    writeln!(w, "| {} |", head.join(" | "))?;
+    writeln!(w, "|{}|", vec!["---"; head.len()].join("|"))?;
+    for r in records {
+        let mut row = r.labels.clone();
+        row.push(r.particles.to_string());
+        row.push(r.steps.to_string());
+        row.push(format!("{:.1}", r.wall_s));
+        row.push(format!("{:.0}", r.particle_steps_per_second));
+        let d = r.outcome.detail();
+        row.push(if d.is_empty() { r.outcome.class().to_string() } else { format!("{} ({d})", r.outcome.class()) });
+        for n in &names {
+            row.push(r.metric(n).map(|v| format!("{v:.4}")).unwrap_or_else(|| "-".into()));
+        }
+        writeln!(w, "| {} |", row.join(" | "))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,219 @@
+//! The study file: base scene, axes of variants, validation case, classification thresholds.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::cases::Case;
+use crate::error::{Result, SolverError};
+
+/// A whole study file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// `[study]`.
+    pub study: StudyMeta,
+    /// The validation case whose error measures are computed.
+    pub case: Case,
+    /// Thresholds for "degraded".
+    #[serde(default)]
+    pub classify: ClassifySpec,
+    /// Axes; the runs are their Cartesian product (the first axis varies slowest).
+    #[serde(default)]
+    pub axes: Vec<AxisSpec>,
+    /// Directory of the study file; not part of the file.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+/// `[study]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyMeta {
+    /// Name (output file stem).
+    pub name: String,
+    /// Base scene, relative to the study file.
+    pub scene: PathBuf,
+    /// What the study shows.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated end time (s); default the scene's.
+    #[serde(default)]
+    pub end_time: Option<f64>,
+    /// Wall-clock budget per run (s): a run still going after it is stopped and classified
+    /// failed ("too slow"); default 3600.
+    #[serde(default = "default_budget")]
+    pub max_wall_s: f64,
+    /// Sampling interval of the case's time series (s, simulated); default 0.005.
+    #[serde(default = "default_sample")]
+    pub sample_every: f64,
+}
+
+fn default_budget() -> f64 {
+    3600.0
+}
+fn default_sample() -> f64 {
+    0.005
+}
+
+/// One axis of the matrix.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// Axis name (a column of the results).
+    pub name: String,
+    /// The values along it.
+    pub values: Vec<AxisValue>,
+}
+
+/// One value of an axis: a label and the scene fields it sets.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisValue {
+    /// Label in tables and charts.
+    pub label: String,
+    /// Scene fields to set, by dotted path (`"numerics.dp" = 0.005`,
+    /// `"physics.viscosity" = { model = "laminar", nu = 1e-6, sps = true }`, array elements by
+    /// index: `"bodies.1.profile.rpm"`).
+    #[serde(default)]
+    pub set: toml::Table,
+    /// Resolution value for the error-against-resolution chart (m); default `numerics.dp` if
+    /// this value sets it.
+    #[serde(default)]
+    pub dp: Option<f64>,
+}
+
+/// When a completed run counts as degraded.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassifySpec {
+    /// Largest acceptable 99th percentile of |rho/rho0 - 1| (default 0.01... the weakly
+    /// compressible design limit is 1 %; hydrostatic compression alone is g H / c0^2).
+    #[serde(default = "default_density")]
+    pub density_error_max: f64,
+    /// Largest acceptable pressure noise at the first probe: rms of the second difference of
+    /// the sampled pressure over rho0 g H_ref, H_ref = speed_ref^2 / g (default 0.05).
+    #[serde(default = "default_noise")]
+    pub pressure_noise_max: f64,
+    /// Any fluid particle lost counts as degraded (default true).
+    #[serde(default = "yes")]
+    pub lost_particles_degrade: bool,
+}
+
+fn default_density() -> f64 {
+    0.01
+}
+fn default_noise() -> f64 {
+    0.05
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for ClassifySpec {
+    fn default() -> Self {
+        Self { density_error_max: default_density(), pressure_noise_max: default_noise(), lost_particles_degrade: true }
+    }
+}
+
+impl StudySpec {
+    /// Read a study file.
+    pub fn load(path: &Path) -> Result<StudySpec> {
+        let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
+        let mut s: StudySpec = toml::from_str(&text)
+            .map_err(|e| SolverError::SceneSyntax { file: path.display().to_string(), message: e.to_string() })?;
+        s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        if s.axes.iter().any(|a| a.values.is_empty()) {
+            return Err(SolverError::SceneValue {
+                file: path.display().to_string(),
+                field: "axes.values".into(),
+                value: "[]".into(),
+                allowed: "every axis needs at least one value".into(),
+            });
+        }
+        Ok(s)
+    }
+
+    /// The variants: for each, the labels along the axes and the merged overrides.
+    pub fn variants(&self) -> Vec<(Vec<String>, toml::Table, Option<f64>)> {
+        let mut out: Vec<(Vec<String>, toml::Table, Option<f64>)> = vec![(Vec::new(), toml::Table::new(), None)];
+        for axis in &self.axes {
+            let mut next = Vec::new();
+            for (labels, set, dp) in &out {
+                for v in &axis.values {
+                    let mut l = labels.clone();
+                    l.push(v.label.clone());
+                    let mut s = set.clone();
+                    for (k, val) in &v.set {
+                        s.insert(k.clone(), val.clone());
+                    }
+                    let vdp = v.dp.or_else(|| v.set.get("numerics.dp").and_then(|x| x.as_float())).or(*dp);
+                    next.push((l, s, vdp));
+                }
+            }
+            out = next;
+        }
+        out
+    }
+}
+
+/// Set dotted-path fields in a parsed scene table.
+pub fn apply_overrides(table: &mut toml::Table, set: &toml::Table, file: &str) -> Result<()> {
+    for (path, value) in set {
+        let parts: Vec<&str> = path.split('.').collect();
+        let mut root = toml::Value::Table(std::mem::take(table));
+        let res = set_path(&mut root, &parts, value);
+        if let toml::Value::Table(t) = root {
+            *table = t;
+        }
+        res.map_err(|why| SolverError::SceneValue {
+            file: file.to_string(),
+            field: path.clone(),
+            value: value.to_string(),
+            allowed: why,
+        })?;
+    }
+    Ok(())
+}
+
+fn set_path(node: &mut toml::Value, parts: &[&str], value: &toml::Value) -> std::result::Result<(), String> {
+    let Some((first, rest)) = parts.split_first() else {
+        *node = value.clone();
+        return Ok(());
+    };
+    match node {
+        toml::Value::Table(t) => {
+            if rest.is_empty() {
+                t.insert((*first).to_string(), value.clone());
+                return Ok(());
+            }
+            let child = t.entry((*first).to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            set_path(child, rest, value)
+        }
+        toml::Value::Array(a) => {
+            let idx: usize = first.parse().map_err(|_| "array elements are addressed by index".to_string())?;
+            let len = a.len();
+            let slot = a.get_mut(idx).ok_or_else(|| format!("index {idx} out of range (length {len})"))?;
+            set_path(slot, rest, value)
+        }
+        _ => Err("the path runs through a value that is neither a table nor an array".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_reach_tables_and_array_elements() {
+        let mut t: toml::Table = toml::from_str("[numerics]\ndp = 1.0\n[[bodies]]\nname = \"a\"\n[[bodies]]\nname = \"b\"\n").expect("toml");
+        let set: toml::Table = toml::from_str("\"numerics.dp\" = 0.5\n\"bodies.1.name\" = \"c\"\n\"physics.viscosity\" = { model = \"laminar\", nu = 1e-6 }\n").expect("toml");
+        apply_overrides(&mut t, &set, "x.toml").expect("apply");
+        assert_eq!(t["numerics"]["dp"].as_float(), Some(0.5));
+        assert_eq!(t["bodies"][1]["name"].as_str(), Some("c"));
+        assert_eq!(t["physics"]["viscosity"]["model"].as_str(), Some("laminar"));
+        let bad: toml::Table = toml::from_str("\"bodies.7.name\" = \"z\"").expect("toml");
+        let e = apply_overrides(&mut t, &bad, "x.toml").expect_err("out of range");
+        assert!(e.to_string().contains("bodies.7.name"), "{e}");
+    }
+}
