@@ -63,6 +63,8 @@ pub trait DynSimulation: Send {
     fn fluid_snapshot(&self) -> FluidSnapshot;
     /// Fluid density as a fraction of rho0: the `q`-quantile of |rho/rho0 - 1| (0 <= q <= 1).
     fn density_deviation_quantile(&self, q: f64) -> f64;
+    /// Particle-scale density noise (see [`Simulation::density_noise_quantile`]).
+    fn density_noise_quantile(&self, q: f64) -> f64;
 }
 
 /// A copy of the fluid state for post-processing.
@@ -150,6 +152,9 @@ impl<D: Dim> DynSimulation for Simulation<D> {
             vel: f.vel.iter().map(|v| v.to3().map(|x| x as f64)).collect(),
             rho: f.rho.iter().map(|r| *r as f64).collect(),
         }
+    }
+    fn density_noise_quantile(&self, q: f64) -> f64 {
+        Simulation::density_noise_quantile(self, q)
     }
     fn density_deviation_quantile(&self, q: f64) -> f64 {
         let rho0 = self.constants().rho0 as f64;

@@ -77,15 +77,20 @@ impl RunRecord {
     }
 }
 
-/// Classify a run that reached its end from its state and the evaluator's series.
-pub fn classify(sim: &dyn DynSimulation, eval: &Evaluator, c: &ClassifySpec) -> Outcome {
+/// Classify a run that reached its end from its state, the evaluator's series and the largest
+/// compression (99th percentile of |rho/rho0 - 1|) seen at the samples.
+pub fn classify(sim: &dyn DynSimulation, eval: &Evaluator, c: &ClassifySpec, max_compression: f64) -> Outcome {
     let mut reasons = Vec::new();
     if c.lost_particles_degrade && sim.particles_lost() > 0 {
         reasons.push(format!("{} particles lost", sim.particles_lost()));
     }
-    let dens = sim.density_deviation_quantile(0.99);
+    let dens = sim.density_noise_quantile(0.99);
     if dens > c.density_error_max {
-        reasons.push(format!("density error {:.2} % > {:.2} %", dens * 100.0, c.density_error_max * 100.0));
+        reasons.push(format!("density noise {:.2} % > {:.2} %", dens * 100.0, c.density_error_max * 100.0));
+    }
+    let comp = max_compression.max(sim.density_deviation_quantile(0.99));
+    if comp > c.compression_max {
+        reasons.push(format!("compression {:.1} % > {:.1} %", comp * 100.0, c.compression_max * 100.0));
     }
     if let Some(n) = eval.pressure_noise() {
         if n > c.pressure_noise_max {
@@ -109,6 +114,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     let t0 = Instant::now();
     let mut p_steps = 0.0f64;
     let mut outcome = None;
+    let mut max_compression = 0.0f64;
     eval.sample(sim.as_ref());
     while sim.time() < end {
         let t = sim.time();
@@ -129,6 +135,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
         if sim.time() >= next_sample {
             next_sample += spec.study.sample_every;
             eval.sample(sim.as_ref());
+            max_compression = max_compression.max(sim.density_deviation_quantile(0.99));
         }
         if t0.elapsed().as_secs_f64() > spec.study.max_wall_s {
             outcome = Some(Outcome::Failed {
@@ -141,7 +148,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     }
     let wall_s = t0.elapsed().as_secs_f64();
     let metrics = eval.finish(sim.as_ref());
-    let outcome = outcome.unwrap_or_else(|| classify(sim.as_ref(), &eval, &spec.classify));
+    let outcome = outcome.unwrap_or_else(|| classify(sim.as_ref(), &eval, &spec.classify, max_compression));
     Ok(RunRecord {
         labels,
         dp: dp.or(Some(scene.numerics.dp)),

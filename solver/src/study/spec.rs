@@ -87,10 +87,15 @@ pub struct AxisValue {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClassifySpec {
-    /// Largest acceptable 99th percentile of |rho/rho0 - 1| (default 0.01... the weakly
-    /// compressible design limit is 1 %; hydrostatic compression alone is g H / c0^2).
+    /// Largest acceptable 99th percentile of the particle-scale density noise
+    /// `|rho_a - <rho>_a| / rho0` (smooth variations such as hydrostatic compression cancel);
+    /// default 0.01.
     #[serde(default = "default_density")]
     pub density_error_max: f64,
+    /// Largest acceptable 99th percentile of |rho/rho0 - 1| (default 0.03): beyond it the flow
+    /// is no longer weakly compressible (sound speed too low for the flow).
+    #[serde(default = "default_compress")]
+    pub compression_max: f64,
     /// Largest acceptable pressure noise at the first probe: rms of the second difference of
     /// the sampled pressure over rho0 g H_ref, H_ref = speed_ref^2 / g (default 0.05).
     #[serde(default = "default_noise")]
@@ -103,6 +108,9 @@ pub struct ClassifySpec {
 fn default_density() -> f64 {
     0.01
 }
+fn default_compress() -> f64 {
+    0.03
+}
 fn default_noise() -> f64 {
     0.05
 }
@@ -112,7 +120,12 @@ fn yes() -> bool {
 
 impl Default for ClassifySpec {
     fn default() -> Self {
-        Self { density_error_max: default_density(), pressure_noise_max: default_noise(), lost_particles_degrade: true }
+        Self {
+            density_error_max: default_density(),
+            compression_max: default_compress(),
+            pressure_noise_max: default_noise(),
+            lost_particles_degrade: true,
+        }
     }
 }
 

@@ -1,0 +1,66 @@
+//! Coarse versions of the validation cases (minutes in CI): tolerances that a wrong
+//! implementation fails. The full studies are separate commands (see VALIDATION.md).
+
+mod common;
+
+use pumpsph_solver::study::{run_variant, Outcome, StudySpec};
+
+fn study(rel: &str) -> StudySpec {
+    StudySpec::load(&common::config(rel)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Run one variant (by label) of a shipped study file.
+fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_solver::study::RunRecord {
+    let mut spec = study(rel);
+    if end_time.is_some() {
+        spec.study.end_time = end_time;
+    }
+    let scene_path = spec.base_dir.join(&spec.study.scene);
+    let text = std::fs::read_to_string(&scene_path).expect("scene");
+    let (labels, set, dp) = spec
+        .variants()
+        .into_iter()
+        .find(|(l, _, _)| l.iter().any(|x| x == label))
+        .unwrap_or_else(|| panic!("no variant {label}"));
+    let mut table: toml::Table = toml::from_str(&text).expect("toml");
+    pumpsph_solver::study::apply_overrides(&mut table, &set, "test").expect("overrides");
+    let scene = pumpsph_solver::scene::Scene::from_toml(
+        &toml::to_string(&table).expect("toml"),
+        label,
+        scene_path.parent().expect("dir"),
+    )
+    .expect("scene");
+    let r = run_variant(&spec, &scene, labels, dp).expect("run");
+    println!("{label}: {} ({}) {:?}", r.outcome.class(), r.outcome.detail(), r.metrics);
+    r
+}
+
+#[test]
+fn dambreak_2d_coarse_front_follows_martin_moyce() {
+    // a/20 (2 700 particles): mean |Z_sim - Z_exp| / Z_exp over all 15 Martin & Moyce points.
+    let r = run_row("studies/dambreak_2d.toml", "a/20", None);
+    assert_eq!(r.outcome, Outcome::Completed);
+    let mm = r.metric("front_mm_mean_rel").expect("metric");
+    let ko = r.metric("front_ko_mean_rel").expect("metric");
+    assert_eq!(r.metric("front_mm_samples"), Some(15.0), "the run must cover the whole measured range");
+    assert!(mm < 0.10, "front vs Martin & Moyce: mean relative error {mm:.3} (tolerance 0.10)");
+    assert!(ko < 0.12, "front vs Koshizuka & Oka: mean relative error {ko:.3} (tolerance 0.12)");
+}
+
+#[test]
+fn stability_classifier_flags_unstable_settings() {
+    let stable = run_row("studies/stability_2d.toml", "reference (AV 0.1, Fourtakas)", Some(0.3));
+    assert_eq!(stable.outcome, Outcome::Completed, "{}", stable.outcome.detail());
+    let noisy = run_row("studies/stability_2d.toml", "no viscosity, no delta", Some(0.3));
+    assert!(matches!(noisy.outcome, Outcome::Degraded(_)), "no diffusion must be flagged: {:?}", noisy.outcome);
+    let blowup = run_row("studies/stability_2d.toml", "CFL 1.0", Some(0.3));
+    match blowup.outcome {
+        Outcome::Failed { time, step, ref reason } => {
+            assert!(time < 0.3 && step > 0 && !reason.is_empty());
+            assert!(blowup.metrics.iter().all(|(_, v)| v.is_finite()), "a failed run must not report garbage");
+        }
+        ref o => panic!("CFL 1 must fail, got {o:?}"),
+    }
+    let slow = run_row("studies/stability_2d.toml", "sound speed 3 x", Some(0.3));
+    assert!(matches!(slow.outcome, Outcome::Degraded(_)), "c0 = 3 sqrt(gH) must be flagged: {:?}", slow.outcome);
+}
