@@ -27,7 +27,16 @@ fn every_scene_in_launch_configs_runs_a_step() {
     files.sort();
     assert!(files.len() >= 5, "expected the validation scenes, found {files:?}");
     for f in &files {
-        let scene = Scene::load(f).unwrap_or_else(|e| panic!("{e}"));
+        let scene = match Scene::load(f) {
+            Ok(s) => s,
+            // Scenes that use the paper's pump geometry read it from ../shared, which a checkout
+            // need not have: they are skipped (not failed) when it is absent.
+            Err(e) if e.to_string().contains("shared/data/geometry") && e.to_string().contains("file not found") => {
+                println!("skipping {}: {e}", f.display());
+                continue;
+            }
+            Err(e) => panic!("{e}"),
+        };
         if scene.fluid.iter().any(|fl| fl.flood.is_some()) && std::env::var_os("PUMPSPH_SMOKE_ALL").is_none() {
             // Mesh-flood scenes with millions of particles are built in their own tests.
             println!("skipping build of {} (set PUMPSPH_SMOKE_ALL=1)", f.display());

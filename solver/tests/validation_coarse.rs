@@ -20,7 +20,7 @@ fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_solver::stu
     let (labels, set, dp) = spec
         .variants()
         .into_iter()
-        .find(|(l, _, _)| l.iter().any(|x| x == label))
+        .find(|(l, _, _)| label.split(" & ").all(|part| l.iter().any(|x| x == part)))
         .unwrap_or_else(|| panic!("no variant {label}"));
     let mut table: toml::Table = toml::from_str(&text).expect("toml");
     pumpsph_solver::study::apply_overrides(&mut table, &set, "test").expect("overrides");
@@ -63,4 +63,18 @@ fn stability_classifier_flags_unstable_settings() {
     }
     let slow = run_row("studies/stability_2d.toml", "sound speed 3 x", Some(0.3));
     assert!(matches!(slow.outcome, Outcome::Degraded(_)), "c0 = 3 sqrt(gH) must be flagged: {:?}", slow.outcome);
+}
+
+#[test]
+fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
+    // dp = 2 cm (29 000 particles, dry bed: the 1 cm wet bed needs dp <= 1 cm). The experiment's
+    // force rises at 0.335 s and peaks at 33 N near 0.40 s; a dry bed arrives earlier and hits
+    // harder, so this checks the impact time window and the order of magnitude only.
+    let r = run_row("studies/yeh_petroff_methods.toml", "dp 0.02 & 5 delta+shift 1", Some(0.6));
+    let r = if r.particles > 0 { r } else { panic!("no run") };
+    assert!(!matches!(r.outcome, Outcome::Failed { .. }), "{}", r.outcome.detail());
+    let t_impact = r.metric("impact_time_s").expect("the water must reach the column");
+    let peak = r.metric("force_peak_n").expect("peak");
+    assert!((0.2..0.4).contains(&t_impact), "impact at {t_impact:.3} s");
+    assert!((33.0 / 10.0..33.0 * 10.0).contains(&peak), "peak force {peak:.1} N is not within an order of magnitude of 33 N");
 }
