@@ -22,6 +22,7 @@ pub mod measure;
 pub mod neighbours;
 pub mod params;
 pub mod particles;
+pub mod runner;
 pub mod scene;
 pub mod simulation;
 pub mod study;

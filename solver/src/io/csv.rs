@@ -15,6 +15,11 @@ impl<W: Write> CsvSeries<W> {
         Ok(Self { out, columns: columns.len() })
     }
 
+    /// Continue a series whose header is already written (after a restart).
+    pub fn headerless(out: W, columns: usize) -> Self {
+        Self { out, columns }
+    }
+
     /// Append one row; its length must match the header.
     pub fn row(&mut self, values: &[f64]) -> io::Result<()> {
         if values.len() != self.columns {

@@ -320,4 +320,53 @@ mod tests {
             assert_eq!(via_grid, brute, "periodic_x = {periodic_x}");
         }
     }
+
+    /// The same in 3D with y and z periodic.
+    #[test]
+    fn grid_neighbours_equal_brute_force_3d_periodic_yz() {
+        use crate::math::D3;
+        use glam::Vec3;
+        let mut seed = 11u64;
+        let support = 0.1f64;
+        let l = [0.5f32, 0.6, 0.55];
+        let pos: Vec<Vec3> = (0..900).map(|_| Vec3::new(lcg(&mut seed) * l[0], lcg(&mut seed) * l[1], lcg(&mut seed) * l[2])).collect();
+        let per = Periodicity { axes: [None, Some((0.0, l[1] as f64)), Some((0.0, l[2] as f64))] };
+        let mut g = CellGrid::plan(3, support, [0.0; 3], l, &per).expect("plan");
+        let (order, cells, start, inside) = g.sort_set(&pos, 3);
+        assert_eq!(inside, pos.len());
+        g.fluid_start = start;
+        g.fluid_cell = cells;
+        let sorted: Vec<Vec3> = order.iter().map(|&i| pos[i as usize]).collect();
+        let mut via_grid = Vec::new();
+        for a in 0..sorted.len() {
+            let rows = g.rows::<D3>(g.fluid_cell[a], &g.fluid_start);
+            for r in 0..rows.len {
+                let (s, e) = rows.ranges[r];
+                for b in s..e {
+                    let d = sorted[a] - (sorted[b as usize] + rows.shifts[r]);
+                    if b as usize != a && d.length_squared() < (support * support) as f32 {
+                        via_grid.push((order[a], order[b as usize]));
+                    }
+                }
+            }
+        }
+        let mut brute = Vec::new();
+        for a in 0..pos.len() {
+            for b in 0..pos.len() {
+                if a == b {
+                    continue;
+                }
+                let mut d = pos[a] - pos[b];
+                d.y -= l[1] * (d.y / l[1]).round();
+                d.z -= l[2] * (d.z / l[2]).round();
+                if d.length_squared() < (support * support) as f32 {
+                    brute.push((a as u32, b as u32));
+                }
+            }
+        }
+        via_grid.sort();
+        brute.sort();
+        assert!(brute.len() > 1000);
+        assert_eq!(via_grid, brute);
+    }
 }
