@@ -34,4 +34,4 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt
 cargo build -p pumpsph
-PATH="$PWD/$venv/bin:$PATH" tests/peers/run_peer_tests.sh "$PWD/target/debug/pumpsph"
+tests/peers/run_peer_tests.sh "$PWD/target/debug/pumpsph" "$PWD/$venv/bin/python"

@@ -1,1 +1,26 @@
-//! placeholder
+//! # pumpsph (node)
+//!
+//! The pumpsph co-simulation node: the SPH solver as a plant that a controller drives over
+//! ROS 2 (DDS, ros2-client) and/or Zenoh, with a simulated `/clock`, MCAP recording, replay
+//! and inspection. See `node/README.md` for topics, config reference and behaviour on faults.
+//!
+//! Data path (one direction): transport -> [`plant::PlantInput`] (bounded channel) -> plant
+//! thread (solver steps, measurements) -> [`plant::PlantEvent`] (bounded channel) -> the run
+//! loop ([`run`]) -> publishers and the recorder thread.
+
+pub mod cli;
+pub mod command;
+pub mod config;
+pub mod error;
+pub mod inspect;
+pub mod measure;
+pub mod plant;
+pub mod reading;
+pub mod recorder;
+pub mod replay;
+pub mod rosbag;
+pub mod run;
+pub mod topics;
+pub mod transport;
+
+pub use error::{NodeError, Result};

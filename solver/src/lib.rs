@@ -28,5 +28,8 @@ pub mod simulation;
 pub mod study;
 
 pub use error::{Result, SolverError};
+
+/// The solver's version (recorded in MCAP metadata and checkpoints).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 pub use math::{Dim, D2, D3};
 pub use simulation::{BodyId, Setup, Simulation, StepInfo};

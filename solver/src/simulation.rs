@@ -433,37 +433,22 @@ impl<D: Dim> Simulation<D> {
             self.ghost_vel.resize(self.grid.bound_active, D::V::ZERO);
             interaction::ghost_velocities::<D, K>(k, &self.grid, &self.fluid, &self.bound, &mut self.ghost_vel);
         }
-        interaction::fluid_loop::<D, K>(
-            cfg,
-            k,
-            &self.grid,
-            &self.fluid,
-            &self.bound,
-            &self.press_f,
-            &self.press_b,
-            &self.inv_rho_f,
-            &self.inv_rho_b,
-            &self.xyz_f,
-            &self.xyz_b,
-            &self.ghost_vel,
+        let views = interaction::Views {
+            grid: &self.grid,
+            fluid: &self.fluid,
+            bound: &self.bound,
+            press_f: &self.press_f,
+            press_b: &self.press_b,
+            inv_rho_f: &self.inv_rho_f,
+            inv_rho_b: &self.inv_rho_b,
+            xyz_f: &self.xyz_f,
+            xyz_b: &self.xyz_b,
+            ghost_vel: &self.ghost_vel,
             body_moving,
-            &mut self.fluid_out,
-        );
+        };
+        interaction::fluid_loop::<D, K>(cfg, k, views, &mut self.fluid_out);
         let tb = Instant::now();
-        interaction::bound_loop::<D, K>(
-            cfg,
-            k,
-            &self.grid,
-            &self.fluid,
-            &self.bound,
-            &self.press_f,
-            &self.press_b,
-            &self.inv_rho_f,
-            &self.inv_rho_b,
-            &self.xyz_f,
-            &self.ghost_vel,
-            &mut self.bound_out,
-        );
+        interaction::bound_loop::<D, K>(cfg, k, views, &mut self.bound_out);
         self.times.boundary_loop += tb.elapsed().as_secs_f64();
     }
 
@@ -513,6 +498,14 @@ impl<D: Dim> Simulation<D> {
         o.gradc * (-a_coef * self.consts.h * speed * dt as Real * fsc)
     }
 
+    /// Shifting displacements of all fluid particles for a step `dt` (empty without shifting).
+    fn shifts(&self, dt: f64) -> Vec<D::V> {
+        match self.shifting_constants() {
+            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
+            None => Vec::new(),
+        }
+    }
+
     fn shifting_constants(&self) -> Option<(Real, Real, Real)> {
         let s = &self.setup.physics.shifting;
         if s.mode == ShiftingMode::None {
@@ -532,14 +525,9 @@ impl<D: Dim> Simulation<D> {
         let dt = self.choose_dt()?;
         self.accumulate_loads();
         let euler = euler_every > 0 && (self.clock.step + 1) % euler_every as u64 == 0;
-        let shift = self.shifting_constants();
         let dtr = dt as Real;
         let half_dt2 = 0.5 * dt * dt;
-        // Fluid.
-        let shifts: Vec<D::V> = match shift {
-            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
-            None => Vec::new(),
-        };
+        let shifts = self.shifts(dt);
         let out = &self.fluid_out;
         let f = &mut self.fluid;
         f.pos64
@@ -616,11 +604,7 @@ impl<D: Dim> Simulation<D> {
         // Corrector with the forces at n + 1/2.
         self.interact()?;
         let t1 = Instant::now();
-        let shift = self.shifting_constants();
-        let shifts: Vec<D::V> = match shift {
-            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
-            None => Vec::new(),
-        };
+        let shifts = self.shifts(dt);
         let dtr = dt as Real;
         let out = &self.fluid_out;
         let f = &mut self.fluid;

@@ -62,6 +62,30 @@ pub(crate) struct LoopConfig<V> {
     pub hydro_taylor: bool,
 }
 
+/// Read-only views of everything the loops read, for one interaction.
+pub(crate) struct Views<'a, D: Dim> {
+    pub grid: &'a CellGrid,
+    pub fluid: &'a ParticleSet<D>,
+    pub bound: &'a ParticleSet<D>,
+    pub press_f: &'a [Real],
+    pub press_b: &'a [Real],
+    pub inv_rho_f: &'a [Real],
+    pub inv_rho_b: &'a [Real],
+    pub xyz_f: &'a Coords,
+    pub xyz_b: &'a Coords,
+    /// No-slip ghost velocities of the active boundary particles (empty unless no-slip).
+    pub ghost_vel: &'a [D::V],
+    /// Whether each body moves.
+    pub body_moving: &'a [bool],
+}
+
+impl<D: Dim> Clone for Views<'_, D> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<D: Dim> Copy for Views<'_, D> {}
+
 /// What the fluid loop produces per fluid particle.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct FluidOut<D: Dim> {
@@ -221,25 +245,9 @@ fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, suppor
     }
 }
 
-/// Run the fluid loop. `press_f`/`press_b` are the pressures of both sets; `body_moving[i]`
-/// says whether body `i` moves.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
-    cfg: &LoopConfig<D::V>,
-    kernel: &K,
-    grid: &CellGrid,
-    fluid: &ParticleSet<D>,
-    bound: &ParticleSet<D>,
-    press_f: &[Real],
-    press_b: &[Real],
-    inv_rho_f: &[Real],
-    inv_rho_b: &[Real],
-    xyz_f: &Coords,
-    xyz_b: &Coords,
-    ghost_vel: &[D::V],
-    body_moving: &[bool],
-    out: &mut [FluidOut<D>],
-) {
+/// Run the fluid loop over all fluid particles.
+pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
+    let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, xyz_b, ghost_vel, body_moving } = v;
     let support2 = kernel.support() * kernel.support();
     let nf = fluid.len();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
@@ -328,21 +336,8 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(
 }
 
 /// Run the boundary loop over the active boundary particles (`out.len() == bound_active`).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn bound_loop<D: Dim, K: Kernel>(
-    cfg: &LoopConfig<D::V>,
-    kernel: &K,
-    grid: &CellGrid,
-    fluid: &ParticleSet<D>,
-    bound: &ParticleSet<D>,
-    press_f: &[Real],
-    press_b: &[Real],
-    inv_rho_f: &[Real],
-    inv_rho_b: &[Real],
-    xyz_f: &Coords,
-    ghost_vel: &[D::V],
-    out: &mut [BoundOut<D>],
-) {
+pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [BoundOut<D>]) {
+    let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, ghost_vel, .. } = v;
     let support2 = kernel.support() * kernel.support();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
         || (u32::MAX, None::<NeighbourRows<D::V>>, Vec::<u32>::new()),

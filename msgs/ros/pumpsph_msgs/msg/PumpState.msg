@@ -25,8 +25,8 @@ float64 flow_rate             # m^3/s, volumetric, through the discharge section
 float64 shaft_torque          # N m, torque of the fluid on the impeller about the shaft axis (negative when pumping)
 float64 shaft_speed_rpm       # rpm, measured (applied) shaft speed about the shaft axis
 float64 commanded_speed_rpm   # rpm, speed target in force (after validation and clamping, before the slew-rate limit)
-float64 head                  # m, (discharge_pressure - suction_pressure) / (rho g)
-float64 hydraulic_power       # W, flow_rate * (discharge_pressure - suction_pressure)
+float64 head                  # m, H = [p/(rho g) + V^2/(2 g) + z]_discharge - [...]_suction, g = 9.81 m/s^2 by definition
+float64 hydraulic_power       # W, rho g Q H
 float64 shaft_power           # W, power the shaft delivers to the fluid: -shaft_torque * omega
 float64 efficiency            # -, hydraulic_power / shaft_power (NaN when shaft_power <= 0)
 float64 euler_shaft_power     # W, shaft power from Euler's turbomachine equation (omega times the angular momentum flux)

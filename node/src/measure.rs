@@ -1,0 +1,309 @@
+//! Pump performance from the solver's raw readings: gauge pressures, flow, torque, head,
+//! powers, efficiency and the Euler estimate, and the messages that carry them.
+//!
+//! Definitions (SI; `G` is the standard gravity 9.81 m/s^2 *by definition of head*, used even
+//! in a zero-gravity 2D plant, so that head stays the familiar "metres of water column"):
+//! - head `H = (p_d - p_s) / (rho0 G) + (V_d^2 - V_s^2) / (2 G) + (z_d - z_s)`, with `p` the
+//!   mean section pressures, `V` the mean normal velocities `Q / A`, and `z` the section
+//!   elevations (the scene's `elevation` when both sections give one, else the centres'
+//!   height along -gravity, 0 without gravity);
+//! - hydraulic power `P_h = rho0 G Q H` (Q: discharge flow);
+//! - shaft power `P_s = -T omega` (T: torque of the fluid on the impeller about the shaft
+//!   axis, negative when pumping, so P_s > 0 is power delivered to the fluid);
+//! - efficiency `P_h / P_s` (NaN when `P_s <= 0`);
+//! - Euler power `P_e = rho0 Q u2 c_u2` with `u2 = omega d2 / 2`, `c_m2 = Q / (pi d2 b)`,
+//!   `c_u2 = u2 - c_m2 / tan(beta2)` (no inlet swirl; Gulich, *Centrifugal Pumps*, eq. 3.2.x).
+//! In 2D, flow, torque and powers are per unit depth and are multiplied by `depth_2d`.
+
+use pumpsph_msgs::builtin_interfaces::Time;
+use pumpsph_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+use pumpsph_msgs::geometry_msgs::{Vector3, Wrench, WrenchStamped};
+use pumpsph_msgs::pumpsph_msgs::{FlowRate, PumpState};
+use pumpsph_msgs::rosgraph_msgs::Clock;
+use pumpsph_msgs::sensor_msgs::FluidPressure;
+use pumpsph_msgs::std_msgs::{Float64, Header};
+use pumpsph_msgs::encode;
+use pumpsph_solver::measure::{Section, SectionValue};
+
+use crate::config::EulerConfig;
+use crate::topics::TopicKind;
+
+/// Standard gravity (m/s^2), the `g` in the definition of head.
+pub const G_HEAD: f64 = 9.81;
+
+/// Static facts about the plant that the measurement needs.
+#[derive(Clone, Debug)]
+pub struct PlantGeometry {
+    /// Rest density (kg/m^3).
+    pub rho0: f64,
+    /// 2D depth factor (1 in 3D).
+    pub depth: f64,
+    /// Gauge reference subtracted from pressures (Pa).
+    pub gauge_reference: f64,
+    /// Suction section.
+    pub suction: Option<Section>,
+    /// Discharge section.
+    pub discharge: Option<Section>,
+    /// Elevation of discharge minus suction (m).
+    pub dz: f64,
+    /// Shaft body name.
+    pub shaft: Option<String>,
+    /// Euler data.
+    pub euler: Option<EulerConfig>,
+}
+
+impl PlantGeometry {
+    /// Elevation difference of two sections (see the module doc).
+    pub fn elevation_difference(s: &Section, d: &Section, gravity: [f64; 3]) -> f64 {
+        if let (Some(a), Some(b)) = (s.elevation, d.elevation) {
+            return b - a;
+        }
+        let gn = (gravity[0].powi(2) + gravity[1].powi(2) + gravity[2].powi(2)).sqrt();
+        if gn == 0.0 {
+            return 0.0;
+        }
+        let up = [-gravity[0] / gn, -gravity[1] / gn, -gravity[2] / gn];
+        let h = |c: [f64; 3]| c[0] * up[0] + c[1] * up[1] + c[2] * up[2];
+        h(d.center) - h(s.center)
+    }
+}
+
+/// Raw readings of one sample.
+#[derive(Clone, Debug, Default)]
+pub struct Readings {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Suction section reading.
+    pub suction: Option<SectionValue>,
+    /// Discharge section reading.
+    pub discharge: Option<SectionValue>,
+    /// Fluid force on the shaft body (solver units: N, or N/m in 2D), world frame.
+    pub force: [f64; 3],
+    /// Fluid torque on the shaft body about its centre (N m, or N m/m in 2D), world frame.
+    pub torque: [f64; 3],
+    /// Shaft axis (unit).
+    pub axis: [f64; 3],
+    /// Applied shaft speed (rpm).
+    pub rpm: f64,
+    /// Target in force (rpm).
+    pub commanded_rpm: f64,
+    /// Steps so far.
+    pub step: u64,
+    /// Last step (s).
+    pub dt: f64,
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Fluid particles lost.
+    pub lost: usize,
+    /// Health level and message.
+    pub health: (u8, String),
+}
+
+/// The derived pump quantities.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Performance {
+    /// Pa gauge.
+    pub p_suction: f64,
+    /// Pa gauge.
+    pub p_discharge: f64,
+    /// m^3/s through suction.
+    pub q_suction: f64,
+    /// m^3/s through discharge.
+    pub q_discharge: f64,
+    /// N m about the shaft axis (fluid on impeller).
+    pub torque: f64,
+    /// m.
+    pub head: f64,
+    /// W.
+    pub hydraulic_power: f64,
+    /// W.
+    pub shaft_power: f64,
+    /// -.
+    pub efficiency: f64,
+    /// W.
+    pub euler_power: f64,
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// An orthonormal frame `(e1, e2, axis)` of the shaft.
+fn shaft_frame(axis: [f64; 3]) -> [[f64; 3]; 3] {
+    let a = axis;
+    let helper = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let d = dot(helper, a);
+    let mut e1 = [helper[0] - d * a[0], helper[1] - d * a[1], helper[2] - d * a[2]];
+    let n = dot(e1, e1).sqrt();
+    e1 = [e1[0] / n, e1[1] / n, e1[2] / n];
+    let e2 = [a[1] * e1[2] - a[2] * e1[1], a[2] * e1[0] - a[0] * e1[2], a[0] * e1[1] - a[1] * e1[0]];
+    [e1, e2, a]
+}
+
+impl PlantGeometry {
+    /// Derive the pump quantities from readings.
+    pub fn performance(&self, r: &Readings) -> Performance {
+        let nan = f64::NAN;
+        let p = |v: &Option<SectionValue>| v.map_or(nan, |v| v.pressure - self.gauge_reference);
+        let q = |v: &Option<SectionValue>| v.map_or(nan, |v| v.flow_rate * self.depth);
+        let vel = |v: &Option<SectionValue>| v.map_or(nan, |v| v.mean_velocity);
+        let p_s = p(&r.suction);
+        let p_d = p(&r.discharge);
+        let q_d = q(&r.discharge);
+        let (v_s, v_d) = (vel(&r.suction), vel(&r.discharge));
+        let head = (p_d - p_s) / (self.rho0 * G_HEAD) + (v_d * v_d - v_s * v_s) / (2.0 * G_HEAD) + self.dz;
+        let torque = if self.shaft.is_some() { dot(r.torque, r.axis) * self.depth } else { nan };
+        let omega = r.rpm * 2.0 * std::f64::consts::PI / 60.0;
+        let hydraulic_power = self.rho0 * G_HEAD * q_d * head;
+        let shaft_power = -torque * omega;
+        let efficiency = if shaft_power > 0.0 { hydraulic_power / shaft_power } else { nan };
+        let euler_power = match self.euler {
+            Some(e) => {
+                let u2 = omega * e.d2 / 2.0;
+                let cm2 = q_d / (std::f64::consts::PI * e.d2 * e.b);
+                let cu2 = u2 - cm2 / e.beta2_deg.to_radians().tan();
+                self.rho0 * q_d * u2 * cu2
+            }
+            None => nan,
+        };
+        Performance {
+            p_suction: p_s,
+            p_discharge: p_d,
+            q_suction: q(&r.suction),
+            q_discharge: q_d,
+            torque,
+            head,
+            hydraulic_power,
+            shaft_power,
+            efficiency,
+            euler_power,
+        }
+    }
+
+    /// The messages of one sample (CDR payloads), in a fixed order.
+    pub fn messages(&self, r: &Readings, perf: &Performance, diagnostics: Option<DiagnosticArray>) -> Vec<(TopicKind, Vec<u8>)> {
+        let stamp = Time::from_secs_f64(r.time);
+        let header = |frame: &str| Header { stamp, frame_id: frame.to_string() };
+        let shaft = self.shaft.clone().unwrap_or_default();
+        let mut out = vec![(TopicKind::Clock, encode(&Clock { clock: stamp }))];
+        if let Some(s) = &self.suction {
+            out.push((TopicKind::SuctionPressure, encode(&FluidPressure { header: header(&s.name), fluid_pressure: perf.p_suction, variance: 0.0 })));
+            out.push((TopicKind::SuctionFlow, encode(&FlowRate { header: header(&s.name), flow_rate: perf.q_suction })));
+        }
+        if let Some(d) = &self.discharge {
+            out.push((TopicKind::DischargePressure, encode(&FluidPressure { header: header(&d.name), fluid_pressure: perf.p_discharge, variance: 0.0 })));
+            out.push((TopicKind::DischargeFlow, encode(&FlowRate { header: header(&d.name), flow_rate: perf.q_discharge })));
+        }
+        if self.shaft.is_some() {
+            let [e1, e2, e3] = shaft_frame(r.axis);
+            let proj = |v: [f64; 3]| Vector3 { x: dot(v, e1) * self.depth, y: dot(v, e2) * self.depth, z: dot(v, e3) * self.depth };
+            out.push((TopicKind::ShaftWrench, encode(&WrenchStamped { header: header(&shaft), wrench: Wrench { force: proj(r.force), torque: proj(r.torque) } })));
+            out.push((TopicKind::ShaftSpeed, encode(&Float64 { data: r.rpm })));
+        }
+        let state = PumpState {
+            header: header(&shaft),
+            suction_pressure: perf.p_suction,
+            discharge_pressure: perf.p_discharge,
+            flow_rate: perf.q_discharge,
+            shaft_torque: perf.torque,
+            shaft_speed_rpm: r.rpm,
+            commanded_speed_rpm: r.commanded_rpm,
+            head: perf.head,
+            hydraulic_power: perf.hydraulic_power,
+            shaft_power: perf.shaft_power,
+            efficiency: perf.efficiency,
+            euler_shaft_power: perf.euler_power,
+            step: r.step,
+            dt: r.dt,
+            particle_count: u32::try_from(r.fluid).unwrap_or(u32::MAX),
+            particles_lost: u32::try_from(r.lost).unwrap_or(u32::MAX),
+            health: r.health.0,
+            health_message: r.health.1.clone(),
+        };
+        out.push((TopicKind::State, encode(&state)));
+        if let Some(d) = diagnostics {
+            out.push((TopicKind::Diagnostics, encode(&d)));
+        }
+        out
+    }
+}
+
+/// A diagnostics message with one status per `(level, message)`.
+pub fn diagnostics(time: f64, node: &str, entries: &[(u8, String, Vec<(String, String)>)]) -> DiagnosticArray {
+    DiagnosticArray {
+        header: Header { stamp: Time::from_secs_f64(time), frame_id: String::new() },
+        status: entries
+            .iter()
+            .map(|(level, msg, kv)| DiagnosticStatus {
+                level: *level,
+                name: format!("{node}: plant"),
+                message: msg.clone(),
+                hardware_id: "pumpsph".into(),
+                values: kv.iter().map(|(k, v)| KeyValue { key: k.clone(), value: v.clone() }).collect(),
+            })
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pumpsph_solver::measure::SectionShape;
+
+    fn section(name: &str, x: f64) -> Section {
+        Section {
+            name: name.into(),
+            center: [x, 0.0, 0.0],
+            normal: [1.0, 0.0, 0.0],
+            outline: SectionShape::Rectangle { u: [0.0, 1.0, 0.0], half_u: 0.05, half_v: 0.0 },
+            thickness: None,
+            elevation: None,
+        }
+    }
+
+    #[test]
+    fn head_powers_and_efficiency_follow_their_definitions() {
+        let g = PlantGeometry {
+            rho0: 1000.0,
+            depth: 0.5,
+            gauge_reference: 0.0,
+            suction: Some(section("s", 0.0)),
+            discharge: Some(section("d", 1.0)),
+            dz: 0.0,
+            shaft: Some("wheel".into()),
+            euler: None,
+        };
+        let sv = |p: f64, q: f64| SectionValue { flow_rate: q, pressure: p, mean_velocity: q / 0.1, wetted_fraction: 1.0, samples: 10, area: 0.1 };
+        let r = Readings {
+            suction: Some(sv(1000.0, 0.02)),
+            discharge: Some(sv(10810.0, 0.02)),
+            torque: [0.0, 0.0, -2.0],
+            axis: [0.0, 0.0, 1.0],
+            rpm: 60.0,
+            ..Default::default()
+        };
+        let p = g.performance(&r);
+        assert!((p.head - 1.0).abs() < 1e-12, "{}", p.head);
+        assert!((p.q_discharge - 0.01).abs() < 1e-15);
+        assert!((p.torque + 1.0).abs() < 1e-15);
+        let omega = 2.0 * std::f64::consts::PI;
+        assert!((p.shaft_power - omega).abs() < 1e-12);
+        assert!((p.hydraulic_power - 1000.0 * 9.81 * 0.01).abs() < 1e-9);
+        assert!((p.efficiency - p.hydraulic_power / p.shaft_power).abs() < 1e-15);
+        assert!(p.euler_power.is_nan());
+        let r0 = Readings { rpm: 0.0, ..r };
+        assert!(g.performance(&r0).efficiency.is_nan());
+    }
+
+    #[test]
+    fn elevation_comes_from_sections_or_gravity() {
+        let mut s = section("s", 0.0);
+        let mut d = section("d", 0.0);
+        d.center = [0.0, 2.0, 0.0];
+        assert_eq!(PlantGeometry::elevation_difference(&s, &d, [0.0; 3]), 0.0);
+        assert!((PlantGeometry::elevation_difference(&s, &d, [0.0, -9.81, 0.0]) - 2.0).abs() < 1e-12);
+        s.elevation = Some(1.0);
+        d.elevation = Some(4.0);
+        assert_eq!(PlantGeometry::elevation_difference(&s, &d, [0.0; 3]), 3.0);
+    }
+}

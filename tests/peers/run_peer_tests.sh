@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Real-peer tests of the pumpsph node. Builds nothing.
+# Usage: tests/peers/run_peer_tests.sh PATH/TO/pumpsph [PYTHON]
+#   PYTHON: an interpreter with ros-rclpy ros-std-msgs ros-sensor-msgs ros-geometry-msgs
+#   ros-rosgraph-msgs ros-rmw-fastrtps-cpp eclipse-zenoh mcap mcap-ros2-support rosbags
+#   (default /tmp/venv-ros/bin/python).
+# Runs from the workspace root; exits non-zero if any peer test fails.
+set -u
+BIN=$(realpath "${1:?usage: run_peer_tests.sh PATH/TO/pumpsph [PYTHON]}")
+PY=${2:-/tmp/venv-ros/bin/python}
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+cd "$ROOT"
+OUT=$(mktemp -d /tmp/pumpsph-peers.XXXXXX)
+export RMW_IMPLEMENTATION=rmw_fastrtps_cpp ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-57}
+FAILED=()
+pass() { echo "== PASS: $1"; }
+fail() { echo "== FAIL: $1"; FAILED+=("$1"); }
+
+wait_node() { # pid, name, seconds
+  local pid=$1 name=$2 t=$3
+  for _ in $(seq $((t * 10))); do kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }; sleep 0.1; done
+  echo "$name: node still running after ${t}s, killing"; kill -INT "$pid"; wait "$pid"; return 124
+}
+
+# 1. rclpy controller over DDS, lockstep.
+"$BIN" run launch_configs/node_lockstep.toml --ros2 --quiet --end-time 0.8 --record-file "$OUT/ros2.mcap" > "$OUT/node_ros2.log" 2>&1 &
+NODE=$!
+if timeout 150 "$PY" tests/peers/rclpy_controller.py --samples 16; then r=0; else r=1; fi
+wait_node $NODE rclpy 60; n=$?
+[ $r -eq 0 ] && [ $n -eq 0 ] && pass "rclpy controller (DDS)" || { fail "rclpy controller (DDS) (peer $r, node $n)"; tail -5 "$OUT/node_ros2.log"; }
+
+# 2. eclipse-zenoh peer, lockstep.
+"$BIN" run launch_configs/node_lockstep.toml --quiet --end-time 0.8 --record-file "$OUT/zenoh.mcap" > "$OUT/node_zenoh.log" 2>&1 &
+NODE=$!
+if timeout 150 "$PY" tests/peers/zenoh_listener.py --samples 12; then r=0; else r=1; fi
+wait_node $NODE zenoh 60; n=$?
+[ $r -eq 0 ] && [ $n -eq 0 ] && pass "zenoh peer" || { fail "zenoh peer (peer $r, node $n)"; tail -5 "$OUT/node_zenoh.log"; }
+
+# 3. A run stopped by SIGINT once under way (waits for the "plant ready" log line).
+"$BIN" run --end-time 60 --quiet --record-file "$OUT/sigint.mcap" > "$OUT/node_sigint.log" 2>&1 &
+NODE=$!
+for _ in $(seq 600); do grep -q "plant ready" "$OUT/node_sigint.log" && break; sleep 0.1; done
+for _ in $(seq 600); do s=$(stat -c %s "$OUT/sigint.mcap" 2>/dev/null || echo 0); [ "$s" -gt 20000 ] && break; sleep 0.1; done
+kill -INT $NODE; wait $NODE; n=$?
+[ $n -eq 0 ] && pass "SIGINT exit status" || fail "SIGINT exit status $n"
+
+# 4. A run that hits a solver blow-up (exit status 2 by design).
+"$BIN" run tests/scenes/node_blowup.toml --quiet --record-file "$OUT/blowup.mcap" > "$OUT/node_blowup.log" 2>&1; n=$?
+[ $n -eq 2 ] && grep -q "SOLVER FAILURE" "$OUT/node_blowup.log" && pass "blow-up reported (exit 2)" || fail "blow-up run exit $n"
+
+# 5. Every recording (and the committed reference) read by mcap-ros2-support and rosbags.
+if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" recordings/reference/paddle_loop_2d.mcap; then
+  pass "recordings read by mcap + rosbags"
+else
+  fail "recordings read by mcap + rosbags"
+fi
+
+echo "logs and recordings: $OUT"
+if [ ${#FAILED[@]} -eq 0 ]; then echo "ALL PEER TESTS PASSED"; exit 0; fi
+printf 'FAILED: %s\n' "${FAILED[@]}"; exit 1

@@ -1,0 +1,101 @@
+//! Recordings: written, finished and read back by our reader (profile, schemas with
+//! dependencies, metadata); a solver blow-up and a full disk (quota) leave valid files;
+//! a file cut short like after `kill -9` is recovered.
+
+use pumpsph_integration_tests::{default_config, root, run_with, runtime, scratch};
+use pumpsph_msgs::pumpsph_msgs::PumpState;
+use pumpsph_msgs::RosMessage;
+use pumpsph_node::plant::StopReason;
+use pumpsph_node::reading::{recover, Recording};
+
+#[test]
+fn recording_is_finished_and_reads_back_with_schemas_and_metadata() {
+    let dir = scratch("rec");
+    let file = dir.join("r.mcap");
+    let mut cfg = default_config(Some(&file));
+    cfg.run.end_time = Some(0.2);
+    let rep = runtime().block_on(run_with(cfg, |_| {}));
+    assert!(matches!(rep.stop, StopReason::EndTime));
+    let r = rep.recording.expect("recording report");
+    assert!(r.has_summary && r.fault.is_none());
+    let rec = Recording::read(&file).expect("read");
+    assert_eq!(rec.profile, "ros2");
+    assert!(rec.has_summary);
+    assert_eq!(rec.messages.len() as u64, r.messages);
+    let state = &rec.channels["/pump/state"];
+    assert_eq!(state.schema_encoding, "ros2msg");
+    assert_eq!(state.message_encoding, "cdr");
+    assert_eq!(state.schema_text, PumpState::schema_text().into_bytes());
+    assert!(String::from_utf8_lossy(&state.schema_text).contains("MSG: std_msgs/Header"));
+    assert!(rec.channels.contains_key("/clock") && rec.channels.contains_key("/pump/cmd/speed_rpm"));
+    let md = &rec.metadata["pumpsph"];
+    assert!(md["scene_toml"].contains("paddle_loop_2d"));
+    assert!(md["solver_version"].starts_with("pumpsph-solver"));
+    // 0 .. 0.2 s at 0.01 s: 21 samples, each on every outgoing topic with the same stamp.
+    assert_eq!(rec.on("/clock").count(), 21);
+    assert_eq!(rec.on("/pump/state").count(), 21);
+    for m in rec.on("/pump/state") {
+        let s: PumpState = pumpsph_msgs::decode(&m.data).expect("decode");
+        assert_eq!(m.log_time, (s.header.stamp.as_secs_f64() * 1e9).round() as u64);
+    }
+}
+
+#[test]
+fn solver_blowup_is_reported_and_leaves_a_finished_recording() {
+    let dir = scratch("blowup");
+    let file = dir.join("b.mcap");
+    let mut cfg = default_config(Some(&file));
+    cfg.scene = root().join("tests/scenes/blowup_2d.toml");
+    cfg.plant = Default::default();
+    let rep = runtime().block_on(run_with(cfg, |_| {}));
+    let StopReason::Failed(e) = &rep.stop else { panic!("expected a blow-up, got {:?}", rep.stop) };
+    assert!(e.to_string().contains("density"), "{e}");
+    let rec = Recording::read(&file).expect("finished despite the blow-up");
+    let last: PumpState = pumpsph_msgs::decode(&rec.on("/pump/state").last().expect("states").data).expect("decode");
+    assert_eq!(last.health, PumpState::HEALTH_FAILED);
+    assert!(last.health_message.contains("simulation failed"), "{}", last.health_message);
+}
+
+#[test]
+fn a_full_disk_stops_recording_but_keeps_a_valid_file() {
+    let dir = scratch("quota");
+    let file = dir.join("q.mcap");
+    let mut cfg = default_config(Some(&file));
+    cfg.run.end_time = Some(1.0);
+    cfg.record.compression = pumpsph_node::config::Compression::None;
+    cfg.record.flush_every_s = 0.1;
+    cfg.record.max_bytes = Some(60_000);
+    let rep = runtime().block_on(run_with(cfg, |_| {}));
+    assert!(matches!(rep.stop, StopReason::EndTime), "the plant runs on: {:?}", rep.stop);
+    let r = rep.recording.expect("report");
+    assert!(r.fault.as_deref().is_some_and(|f| f.contains("quota")), "{:?}", r.fault);
+    assert!(!r.has_summary && r.bytes <= 60_000 + 64);
+    let rec = Recording::read(&file).expect("valid file up to the fault");
+    assert_eq!(rec.messages.len() as u64, r.messages);
+    assert!(r.messages > 100 && r.dropped_after_fault > 0);
+    // Complete samples only: each kept sample has all its topics.
+    assert_eq!(rec.on("/clock").count(), rec.on("/pump/state").count());
+}
+
+#[test]
+fn a_file_cut_short_is_rejected_then_recovered() {
+    let dir = scratch("kill9");
+    let file = dir.join("k.mcap");
+    let mut cfg = default_config(Some(&file));
+    cfg.run.end_time = Some(0.5);
+    cfg.record.flush_every_s = 0.1;
+    let rep = runtime().block_on(run_with(cfg, |_| {}));
+    let total = rep.recording.expect("report").messages as usize;
+    // What kill -9 leaves: the data section up to some point, no summary, no footer.
+    let bytes = std::fs::read(&file).expect("read");
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
+    assert!(Recording::read(&cut).is_err(), "an unfinished file must not pass as finished");
+    let out = dir.join("cut.recovered.mcap");
+    let (n, damage) = recover(&cut, &out).expect("recover");
+    assert!(damage.is_some());
+    assert!(n > total / 5 && n < total, "{n} of {total}");
+    let rec = Recording::read(&out).expect("recovered file is finished");
+    assert_eq!(rec.messages.len(), n);
+    assert!(rec.metadata.contains_key("pumpsph"));
+}

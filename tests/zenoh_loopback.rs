@@ -1,0 +1,65 @@
+//! In-process Zenoh round trip: a controller session (separate from the node's) subscribes
+//! to the plant state and drives an rpm ramp over the command key; measured speed and
+//! torque change. Keys and payloads follow zenoh-bridge-ros2dds conventions.
+
+use pumpsph_integration_tests::{lockstep_config, rpm, run_with, runtime};
+use pumpsph_msgs::pumpsph_msgs::PumpState;
+use pumpsph_node::config::ZenohConfig;
+use pumpsph_node::plant::StopReason;
+use pumpsph_node::transport::zenoh::{open, wait_matching};
+
+#[test]
+fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
+    let endpoint = "tcp/127.0.0.1:17447".to_string();
+    let mut cfg = lockstep_config(None, 0.6, 0.05);
+    cfg.zenoh = ZenohConfig { enabled: true, listen: vec![endpoint.clone()], ..Default::default() };
+    let rt = runtime();
+    let (ready_tx, ready_rx) = tokio::sync::oneshot::channel();
+    let controller = async move {
+        ready_rx.await.expect("node started");
+        let s = open(&ZenohConfig { enabled: true, connect: vec![endpoint], ..Default::default() }).await.expect("session");
+        let states = s.declare_subscriber("pump/state").await.expect("sub");
+        let clock = s.declare_subscriber("clock").await.expect("clock sub");
+        let cmd = s.declare_publisher("pump/cmd/speed_rpm").await.expect("pub");
+        wait_matching(&cmd).await.expect("node's command subscriber matched");
+        let mut k = 1;
+        cmd.put(rpm(20.0)).await.expect("put");
+        let mut seen = Vec::new();
+        loop {
+            let sample = tokio::time::timeout(std::time::Duration::from_secs(60), states.recv_async())
+                .await
+                .expect("state within 60 s")
+                .expect("sample");
+            let st: PumpState = pumpsph_msgs::decode(&sample.payload().to_bytes()).expect("CDR PumpState");
+            let stopped = st.health == PumpState::HEALTH_STOPPED;
+            seen.push(st);
+            if stopped {
+                break;
+            }
+            k += 1;
+            cmd.put(rpm((20.0 * k as f64).min(120.0))).await.expect("put");
+        }
+        let clock_msgs = std::iter::from_fn(|| clock.try_recv().ok().flatten()).count();
+        s.close().await.ok();
+        (seen, clock_msgs)
+    };
+    let (rep, (seen, clock_msgs)) = rt.block_on(async {
+        tokio::join!(run_with(cfg, move |_| {
+            let _ = ready_tx.send(());
+        }), controller)
+    });
+    assert!(matches!(rep.stop, StopReason::EndTime), "{:?}", rep.stop);
+    assert!(seen.len() >= 10, "{} states", seen.len());
+    assert!(clock_msgs >= 10, "{clock_msgs} clock samples");
+    let first = &seen[0];
+    let last = seen.last().expect("states");
+    assert!(last.shaft_speed_rpm > 100.0, "speed {}", last.shaft_speed_rpm);
+    assert!(last.shaft_speed_rpm > first.shaft_speed_rpm + 50.0);
+    // The fluid resists the faster wheel: torque negative (pumping) and clearly changed.
+    assert!(
+        last.shaft_torque < 0.0 && (last.shaft_torque - first.shaft_torque).abs() > 0.2 * first.shaft_torque.abs(),
+        "torque {} -> {}",
+        first.shaft_torque,
+        last.shaft_torque
+    );
+}
