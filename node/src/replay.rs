@@ -100,12 +100,13 @@ pub async fn replay(
         }
         rep.published += 1;
     }
+    // The replay's own duration: closing the transports lingers (see `Ros2Transport::close`).
+    rep.wall_s = wall0.elapsed().as_secs_f64();
     if let Some(z) = z {
         z.close().await;
     }
     if let Some(r) = r {
-        r.close();
+        r.close().await;
     }
-    rep.wall_s = wall0.elapsed().as_secs_f64();
     Ok(rep)
 }

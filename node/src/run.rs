@@ -318,6 +318,8 @@ pub async fn run(
             PlantEvent::Stopped(reason) => break reason,
         }
     };
+    // Up to the plant's stop: closing the transports lingers (see `Ros2Transport::close`).
+    let wall_s = wall0.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_with_message(summary_line(&last));
     }
@@ -325,7 +327,7 @@ pub async fn run(
         z.close().await;
     }
     if let Some(r) = ros2 {
-        r.close();
+        r.close().await;
     }
     drop(handle.input);
     drop(rec_tx);
@@ -344,7 +346,7 @@ pub async fn run(
         None => None,
     };
     let _ = tokio::task::spawn_blocking(move || handle.thread.join()).await;
-    Ok(RunReport { stop, recording, samples, commands, last, wall_s: wall0.elapsed().as_secs_f64(), fluid })
+    Ok(RunReport { stop, recording, samples, commands, last, wall_s, fluid })
 }
 
 /// Topics of a plant that a replay can publish (all outgoing ones).

@@ -43,6 +43,11 @@ impl serde::Serialize for RawCdr {
     }
 }
 
+/// How long [`Ros2Transport::close`] keeps matched reliable writers alive for the last
+/// samples to be delivered: more than one slow heartbeat period of RustDDS (1 s) plus the
+/// repair round trip.
+pub const LINGER: std::time::Duration = std::time::Duration::from_millis(1500);
+
 /// The QoS of a topic.
 pub fn qos(r: Reliability) -> QosProfile {
     match r {
@@ -170,8 +175,21 @@ impl Ros2Transport {
         Ok(())
     }
 
-    /// Stop the tasks and drop the node.
-    pub fn close(self) {
+    /// Stop the tasks and drop the node, after giving the last samples time to arrive.
+    ///
+    /// Dropping a RustDDS writer removes it at once, together with the samples that its
+    /// matched readers have not acknowledged yet: nothing is retransmitted after that. The
+    /// final sample of a run (`health = STOPPED`) is published just before `close`, and its
+    /// first transmission can be missed by a reader (it is repaired after the next heartbeat,
+    /// up to 1 s later). ros2-client 0.12 does not expose the writer's
+    /// `wait_for_acknowledgments`, so while any publisher has a matched subscription the
+    /// transport stays up for [`LINGER`] (the spinner and command task keep running, so a
+    /// late command is still answered with "after the plant stopped: ignored").
+    pub async fn close(self) {
+        let matched = self.publishers.values().any(|p| p.get_subscription_count(&self.node) > 0);
+        if matched {
+            tokio::time::sleep(LINGER).await;
+        }
         for t in &self.tasks {
             t.abort();
         }
