@@ -383,14 +383,11 @@ impl Checker<'_> {
         }
     }
 
-    /// `lo < v <= hi` (open_lo) or `lo <= v <= hi`, finite.
+    /// `lo < v <= hi` (open_lo) or `lo <= v <= hi`, finite: the scene files' rule.
     fn range(&self, field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<()> {
-        let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
-        if ok {
-            Ok(())
-        } else {
-            let b = if open_lo { "(" } else { "[" };
-            Err(self.err(field, v, &format!("must be in {b}{lo}, {hi}]")))
+        match pumpsph_solver::scene::range_violation(v, lo, hi, open_lo) {
+            None => Ok(()),
+            Some(allowed) => Err(self.err(field, v, &allowed)),
         }
     }
 }

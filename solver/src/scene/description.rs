@@ -453,6 +453,18 @@ impl Default for RunSpec {
     }
 }
 
+/// The range rule every scene and node configuration value is checked with: `v` finite and in
+/// `(lo, hi]` (`open_lo`) or `[lo, hi]`. Returns the "allowed" text for the error when it is not.
+pub fn range_violation(v: f64, lo: f64, hi: f64, open_lo: bool) -> Option<String> {
+    let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
+    if ok {
+        None
+    } else {
+        let b = if open_lo { "(" } else { "[" };
+        Some(format!("must be in {b}{lo}, {hi}]"))
+    }
+}
+
 struct Checker<'a> {
     file: &'a str,
 }
@@ -469,12 +481,9 @@ impl Checker<'_> {
 
     /// `lo < v <= hi` (open below) or `lo <= v <= hi`.
     fn range(&self, field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<()> {
-        let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
-        if ok {
-            Ok(())
-        } else {
-            let b = if open_lo { "(" } else { "[" };
-            Err(self.err(field, v, &format!("must be in {b}{lo}, {hi}]")))
+        match range_violation(v, lo, hi, open_lo) {
+            None => Ok(()),
+            Some(allowed) => Err(self.err(field, v, &allowed)),
         }
     }
 
