@@ -116,8 +116,10 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
         let path = out.join(format!("{}_stability.svg", spec.study.name));
         let ax0: Vec<String> = spec.axes.first().map(|a| a.values.iter().map(|v| v.label.clone()).collect()).unwrap_or_default();
         let ax1: Vec<String> = spec.axes.get(1).map(|a| a.values.iter().map(|v| v.label.clone()).collect()).unwrap_or_else(|| vec![String::new()]);
+        // Columns wide enough for their labels (about 7 px per character at 12 px).
+        let col = ax0.iter().map(|l| 7 * l.len() as i32 + 10).max().unwrap_or(150).max(150);
         let h = 120 + 40 * ax1.len() as u32;
-        let w = 260 + 150 * ax0.len().max(1) as u32;
+        let w = 260 + col as u32 * ax0.len().max(1) as u32;
         let root = SVGBackend::new(&path, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&path, e))?;
         let title = format!("{}: outcome (green completed, orange degraded, red failed)", spec.study.name);
@@ -126,13 +128,13 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
             root.draw(&Text::new(l.clone(), (10, 70 + 40 * j as i32), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
         }
         for (i, l) in ax0.iter().enumerate() {
-            root.draw(&Text::new(l.clone(), (250 + 150 * i as i32, 40), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
+            root.draw(&Text::new(l.clone(), (250 + col * i as i32, 40), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
         }
         for r in records {
             let i = ax0.iter().position(|l| r.labels.first() == Some(l)).unwrap_or(0) as i32;
             let j = ax1.iter().position(|l| r.labels.get(1) == Some(l)).unwrap_or(0) as i32;
-            let (x, y) = (250 + 150 * i, 60 + 40 * j);
-            root.draw(&Rectangle::new([(x, y), (x + 140, y + 30)], color_of(r.outcome.class()).filled()))
+            let (x, y) = (250 + col * i, 60 + 40 * j);
+            root.draw(&Rectangle::new([(x, y), (x + col - 10, y + 30)], color_of(r.outcome.class()).filled()))
                 .map_err(|e| err(&path, e))?;
             let txt = match &r.outcome {
                 super::run::Outcome::Failed { time, .. } => format!("failed t={time:.3}s"),
