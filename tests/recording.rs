@@ -54,6 +54,11 @@ fn solver_blowup_is_reported_and_leaves_a_finished_recording() {
     let last: PumpState = pumpsph_msgs::decode(&rec.on("/pump/state").last().expect("states").data).expect("decode");
     assert_eq!(last.health, PumpState::HEALTH_FAILED);
     assert!(last.health_message.contains("simulation failed"), "{}", last.health_message);
+    // The FAILED sample repeats the readings of the last valid state, not the blown-up one.
+    let states: Vec<_> = rec.on("/pump/state").collect();
+    assert!(states.len() >= 2, "a valid sample precedes the failure");
+    let prev: PumpState = pumpsph_msgs::decode(&states[states.len() - 2].data).expect("decode");
+    assert_eq!((last.step, last.header.stamp.sec, last.header.stamp.nanosec), (prev.step, prev.header.stamp.sec, prev.header.stamp.nanosec));
 }
 
 #[test]

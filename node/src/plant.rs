@@ -192,6 +192,9 @@ struct Plant {
     last_step: u64,
     lost_reported: usize,
     node_name: String,
+    /// Readings of the last sample taken from a valid state: the FAILED sample after a solver
+    /// blow-up repeats them (the state at the failure is not a measurement).
+    last_good: Option<Readings>,
 }
 
 /// Events and samples cannot be sent: the consumer is gone. Stop quietly.
@@ -249,6 +252,7 @@ impl Plant {
             stop,
             pending: Vec::new(),
             health: (PumpState::HEALTH_OK, String::new()),
+            last_good: None,
             input_closed: false,
             last_wall: Instant::now(),
             last_step: 0,
@@ -366,7 +370,19 @@ impl Plant {
             self.lost_reported = lost;
             self.degrade(format!("{n} fluid particles left the domain (total {lost})"), vec![("lost_total".into(), lost.to_string())]);
         }
-        let r = self.readings();
+        let r = if self.health.0 == PumpState::HEALTH_FAILED {
+            match self.last_good.clone() {
+                Some(mut g) => {
+                    g.health = self.health.clone();
+                    g
+                }
+                None => self.readings(),
+            }
+        } else {
+            let r = self.readings();
+            self.last_good = Some(r.clone());
+            r
+        };
         let perf = self.geometry.performance(&r);
         let diag = if self.pending.is_empty() {
             None
