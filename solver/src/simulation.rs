@@ -13,7 +13,7 @@ use crate::equations::interaction::{self, BoundOut, Coords, FluidOut, LoopConfig
 use crate::error::{Result, SolverError};
 use crate::events::{Event, FailureKind};
 use crate::kernels::{CubicSpline, Kernel, KernelKind, WendlandC2};
-use crate::math::{cross3, rotate3, Dim, Real, SymTensor, VectorOps};
+use crate::math::{cross3, rotate3, Dim, Real, VectorOps};
 use crate::neighbours::{CellGrid, Periodicity};
 use crate::params::{Checks, Constants, DensityDiffusion, Integrator, Numerics, Physics, ShiftingMode, TimeStep, Viscosity};
 use crate::particles::ParticleSet;
@@ -884,11 +884,5 @@ impl<D: Dim> Simulation<D> {
     /// Per-particle pressure of the fluid (Pa), in storage order.
     pub fn fluid_pressures(&self) -> Vec<Real> {
         self.fluid.rho.iter().map(|&r| self.consts.pressure(r)).collect()
-    }
-
-    /// Sum of `T::N` strain components is unused outside SPS; exposed for diagnostics.
-    #[doc(hidden)]
-    pub fn sps_tau_components(&self) -> usize {
-        D::T::N
     }
 }

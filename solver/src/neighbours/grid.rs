@@ -251,12 +251,6 @@ impl CellGrid {
             None
         }
     }
-
-    /// True if any fluid particle lies in the 5^D neighbourhood of cell `c`.
-    pub fn has_fluid_near<D: Dim>(&self, c: u32) -> bool {
-        let rows = self.rows::<D>(c, &self.fluid_start);
-        rows.len > 0
-    }
 }
 
 #[cfg(test)]
