@@ -67,7 +67,15 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
             .y_label_area_size(70)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
             .map_err(|e| err(&path, e))?;
-        ch.configure_mesh().x_desc("wall time per run (s)").y_desc(primary).draw().map_err(|e| err(&path, e))?;
+        ch.configure_mesh()
+            .x_desc("wall time per run (s)")
+            .y_desc(primary)
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|x| format!("{x:.2e}"))
+            .y_label_formatter(&|y| format!("{y:.2e}"))
+            .draw()
+            .map_err(|e| err(&path, e))?;
         let front = pareto(&pts.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
         ch.draw_series(LineSeries::new(front.iter().map(|&i| (pts[i].0, pts[i].1)), BLUE.stroke_width(2)))
             .map_err(|e| err(&path, e))?
@@ -102,7 +110,15 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
             .y_label_area_size(70)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
             .map_err(|e| err(&path, e))?;
-        ch.configure_mesh().x_desc("dp (m)").y_desc(primary).draw().map_err(|e| err(&path, e))?;
+        ch.configure_mesh()
+            .x_desc("dp (m)")
+            .y_desc(primary)
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|x| format!("{x:.2e}"))
+            .y_label_formatter(&|y| format!("{y:.2e}"))
+            .draw()
+            .map_err(|e| err(&path, e))?;
         for (d, e, i) in &rp {
             let r = &records[*i];
             ch.draw_series(std::iter::once(Circle::new((*d, *e), 5, color_of(r.outcome.class()).filled())))
