@@ -44,88 +44,80 @@ fn log_range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     }
 }
 
-/// Error against wall time (Pareto front marked), error against resolution, stability map.
-pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &str) -> Result<()> {
-    let label = |r: &RunRecord| r.labels.join(" / ");
-    // 1. Error against wall time.
-    let pts: Vec<(f64, f64, usize)> = records
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| Some((r.wall_s, r.metric(primary)?, i)))
-        .filter(|(w, e, _)| *w > 0.0 && e.is_finite() && *e > 0.0)
-        .collect();
-    if !primary.is_empty() && !pts.is_empty() {
-        let path = out.join(format!("{}_error_vs_cost.svg", spec.study.name));
-        let (x0, x1) = log_range(pts.iter().map(|p| p.0)).unwrap_or((0.1, 10.0));
-        let (y0, y1) = log_range(pts.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
-        let root = SVGBackend::new(&path, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&path, e))?;
-        let mut ch = ChartBuilder::on(&root)
-            .caption(format!("{}: {primary} against wall time", spec.study.name), ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| err(&path, e))?;
-        ch.configure_mesh()
-            .x_desc("wall time per run (s)")
-            .y_desc(primary)
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&|x| format!("{x:.2e}"))
-            .y_label_formatter(&|y| format!("{y:.2e}"))
-            .draw()
-            .map_err(|e| err(&path, e))?;
+/// A log-log scatter of `(x, error, record index)` with run labels coloured by outcome, and
+/// the Pareto front when asked.
+#[allow(clippy::too_many_arguments)]
+fn scatter(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    pts: &[(f64, f64, usize)],
+    records: &[RunRecord],
+    with_front: bool,
+) -> Result<()> {
+    let (x0, x1) = log_range(pts.iter().map(|p| p.0)).unwrap_or((0.1, 10.0));
+    let (y0, y1) = log_range(pts.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let mut ch = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(|e| err(path, e))?;
+    ch.configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&|x| format!("{x:.2e}"))
+        .y_label_formatter(&|y| format!("{y:.2e}"))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    if with_front {
         let front = pareto(&pts.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
         ch.draw_series(LineSeries::new(front.iter().map(|&i| (pts[i].0, pts[i].1)), BLUE.stroke_width(2)))
-            .map_err(|e| err(&path, e))?
+            .map_err(|e| err(path, e))?
             .label("Pareto front")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-        for (w, e, i) in &pts {
-            let r = &records[*i];
-            let c = color_of(r.outcome.class());
-            ch.draw_series(std::iter::once(Circle::new((*w, *e), 5, c.filled()))).map_err(|e| err(&path, e))?;
-            ch.draw_series(std::iter::once(Text::new(label(r), (*w, *e), ("sans-serif", 11)))).map_err(|e| err(&path, e))?;
-        }
-        ch.configure_series_labels().border_style(BLACK).draw().map_err(|e| err(&path, e))?;
-        root.present().map_err(|e| err(&path, e))?;
+    }
+    for (x, e, i) in pts {
+        let r = &records[*i];
+        ch.draw_series(std::iter::once(Circle::new((*x, *e), 5, color_of(r.outcome.class()).filled())))
+            .map_err(|e| err(path, e))?;
+        ch.draw_series(std::iter::once(Text::new(r.labels.join(" / "), (*x, *e), ("sans-serif", 11))))
+            .map_err(|e| err(path, e))?;
+    }
+    if with_front {
+        ch.configure_series_labels().border_style(BLACK).draw().map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Error against wall time (Pareto front marked), error against resolution, stability map.
+pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &str) -> Result<()> {
+    let points = |x: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<(f64, f64, usize)> {
+        records
+            .iter()
+            .enumerate()
+            .filter_map(|(i, r)| Some((x(r)?, r.metric(primary)?, i)))
+            .filter(|(x, e, _)| *x > 0.0 && e.is_finite() && *e > 0.0)
+            .collect()
+    };
+    let name = &spec.study.name;
+    // 1. Error against wall time, with the Pareto front.
+    let pts = points(&|r| Some(r.wall_s));
+    if !primary.is_empty() && !pts.is_empty() {
+        let path = out.join(format!("{name}_error_vs_cost.svg"));
+        scatter(&path, &format!("{name}: {primary} against wall time"), "wall time per run (s)", primary, &pts, records, true)?;
     }
     // 2. Error against resolution.
-    let rp: Vec<(f64, f64, usize)> = records
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| Some((r.dp?, r.metric(primary)?, i)))
-        .filter(|(d, e, _)| *d > 0.0 && e.is_finite() && *e > 0.0)
-        .collect();
-    if !primary.is_empty() && !rp.is_empty() {
-        let path = out.join(format!("{}_error_vs_dp.svg", spec.study.name));
-        let (x0, x1) = log_range(rp.iter().map(|p| p.0)).unwrap_or((1e-3, 1e-1));
-        let (y0, y1) = log_range(rp.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
-        let root = SVGBackend::new(&path, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&path, e))?;
-        let mut ch = ChartBuilder::on(&root)
-            .caption(format!("{}: {primary} against particle spacing", spec.study.name), ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| err(&path, e))?;
-        ch.configure_mesh()
-            .x_desc("dp (m)")
-            .y_desc(primary)
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&|x| format!("{x:.2e}"))
-            .y_label_formatter(&|y| format!("{y:.2e}"))
-            .draw()
-            .map_err(|e| err(&path, e))?;
-        for (d, e, i) in &rp {
-            let r = &records[*i];
-            ch.draw_series(std::iter::once(Circle::new((*d, *e), 5, color_of(r.outcome.class()).filled())))
-                .map_err(|e| err(&path, e))?;
-            ch.draw_series(std::iter::once(Text::new(label(r), (*d, *e), ("sans-serif", 11)))).map_err(|e| err(&path, e))?;
-        }
-        root.present().map_err(|e| err(&path, e))?;
+    let pts = points(&|r| r.dp);
+    if !primary.is_empty() && !pts.is_empty() {
+        let path = out.join(format!("{name}_error_vs_dp.svg"));
+        scatter(&path, &format!("{name}: {primary} against particle spacing"), "dp (m)", primary, &pts, records, false)?;
     }
     // 3. Stability map: first axis against the second (or against run index).
     if !records.is_empty() {
