@@ -110,14 +110,7 @@ impl Recording {
                 Ok(m) => {
                     let ch = &m.channel;
                     let schema = ch.schema.as_ref();
-                    rec.channels.entry(ch.topic.clone()).or_insert_with(|| RecordedChannel {
-                        topic: ch.topic.clone(),
-                        schema_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
-                        schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
-                        schema_text: schema.map(|s| s.data.to_vec()).unwrap_or_default(),
-                        message_encoding: ch.message_encoding.clone(),
-                        metadata: ch.metadata.clone(),
-                    });
+                    rec.channels.entry(ch.topic.clone()).or_insert_with(|| recorded_channel(ch));
                     rec.messages.push(RecordedMessage {
                         topic: ch.topic.clone(),
                         schema: schema.map(|s| s.name.clone()).unwrap_or_default(),
@@ -136,15 +129,7 @@ impl Recording {
         // Channels without messages are still listed when there is a summary.
         if let Ok(Some(s)) = mcap::read::Summary::read(&buf) {
             for ch in s.channels.values() {
-                let schema = ch.schema.as_ref();
-                rec.channels.entry(ch.topic.clone()).or_insert_with(|| RecordedChannel {
-                    topic: ch.topic.clone(),
-                    schema_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
-                    schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
-                    schema_text: schema.map(|s| s.data.to_vec()).unwrap_or_default(),
-                    message_encoding: ch.message_encoding.clone(),
-                    metadata: ch.metadata.clone(),
-                });
+                rec.channels.entry(ch.topic.clone()).or_insert_with(|| recorded_channel(ch));
             }
         }
         Ok(rec)
@@ -188,4 +173,17 @@ pub fn recover(input: &Path, output: &Path) -> Result<(usize, Option<String>)> {
     let inner = w.into_inner();
     inner.into_inner().map_err(|e| NodeError::io(output, e.into_error()))?.sync_all().map_err(|e| NodeError::io(output, e))?;
     Ok((rec.messages.len(), rec.damage))
+}
+
+/// Our description of an MCAP channel (used for channels met in messages and in the summary).
+fn recorded_channel(ch: &mcap::Channel<'_>) -> RecordedChannel {
+    let schema = ch.schema.as_ref();
+    RecordedChannel {
+        topic: ch.topic.clone(),
+        schema_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
+        schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
+        schema_text: schema.map(|s| s.data.to_vec()).unwrap_or_default(),
+        message_encoding: ch.message_encoding.clone(),
+        metadata: ch.metadata.clone(),
+    }
 }
