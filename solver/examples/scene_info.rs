@@ -43,5 +43,5 @@ fn main() {
     }
     println!("total     {}", sim.fluid_count() + sim.boundary_count());
     let c = &sim.setup().numerics;
-    println!("h = {:.5} m, c0 = {:.2} m/s", c.coefh * (3.0f64).sqrt() * c.dp, sim.setup().physics.c0.unwrap_or(sim.setup().physics.coefsound * sim.setup().physics.speed_ref));
+    println!("h = {:.5} m, c0 = {:.2} m/s", c.coefh * (scene.scene.dimensions as f64).sqrt() * c.dp, sim.setup().physics.c0.unwrap_or(sim.setup().physics.coefsound * sim.setup().physics.speed_ref));
 }

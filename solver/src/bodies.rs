@@ -38,6 +38,9 @@ pub struct Body {
     pub force: [f64; 3],
     /// Torque of the fluid on the body about `center` (N m; N m/m in 2D).
     pub torque: [f64; 3],
+    /// True for the buffer body of an open-boundary zone (velocity and density set by the zone).
+    #[serde(default)]
+    pub open_boundary: bool,
 }
 
 impl Body {
@@ -56,6 +59,7 @@ impl Body {
             particle_count: 0,
             force: [0.0; 3],
             torque: [0.0; 3],
+            open_boundary: false,
         }
     }
 

@@ -20,6 +20,7 @@ pub mod kernels;
 pub mod math;
 pub mod measure;
 pub mod neighbours;
+pub mod open_boundary;
 pub mod params;
 pub mod particles;
 pub mod runner;

@@ -59,6 +59,14 @@ pub fn series_columns(scene: &Scene) -> Vec<String> {
             c.push(format!("body_{}_{q}", b.name));
         }
     }
+    for z in &scene.open_boundaries {
+        for q in ["speed_m_s", "pressure_Pa", "flux_m3_s", "transferred"] {
+            c.push(format!("zone_{}_{q}", z.name));
+        }
+    }
+    if !scene.open_boundaries.is_empty() {
+        c.push("fluid_particles".into());
+    }
     c
 }
 
@@ -73,8 +81,15 @@ pub fn series_row(scene: &Scene, sim: &dyn crate::scene::DynSimulation) -> Vec<f
         let v = sim.section(s);
         r.extend([v.flow_rate, v.pressure, v.mean_velocity, v.wetted_fraction]);
     }
-    for b in sim.bodies() {
+    // The scene's bodies come first; open-boundary buffer bodies follow and are reported below.
+    for b in sim.bodies().iter().take(scene.bodies.len()) {
         r.extend([b.force[0], b.force[1], b.force[2], b.torque[0], b.torque[1], b.torque[2], b.axial_torque(), b.rpm()]);
+    }
+    for (_, _, z) in sim.open_boundary_states() {
+        r.extend([z.speed, z.pressure, z.flux, z.transferred as f64]);
+    }
+    if !scene.open_boundaries.is_empty() {
+        r.push(sim.fluid_count() as f64);
     }
     r
 }
@@ -148,11 +163,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions, mut progress: impl FnMut(&Pro
         if t >= end {
             break;
         }
-        for b in &scene.bodies {
-            if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
-                sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
-            }
-        }
+        scene.apply_profiles_dyn(sim.as_mut(), t)?;
         if let Err(e) = sim.step() {
             // Keep what the run produced: the series so far and the state at the failure.
             let _ = csv.flush();

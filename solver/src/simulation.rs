@@ -34,6 +34,9 @@ pub struct Setup {
     pub periodicity: Periodicity,
     /// Fluid particles outside this box (m) are removed and counted. Periodic axes ignore it.
     pub domain: ([f64; 3], [f64; 3]),
+    /// Inlet and outlet zones (see `crate::open_boundary`).
+    #[serde(default)]
+    pub open_boundaries: Vec<crate::open_boundary::OpenBoundarySpec>,
 }
 
 /// Wall-clock seconds spent per phase (accumulated over all steps).
@@ -86,7 +89,9 @@ pub struct Simulation<D: Dim> {
     pub(crate) bodies: Vec<Body>,
     pub(crate) clock: Clock,
     grid: CellGrid,
-    fluid_out: Vec<FluidOut<D>>,
+    pub(crate) fluid_out: Vec<FluidOut<D>>,
+    /// Open-boundary zone states, indexed like `Setup::open_boundaries`.
+    pub(crate) open: Vec<crate::open_boundary::OpenBoundaryState>,
     bound_out: Vec<BoundOut<D>>,
     press_f: Vec<Real>,
     press_b: Vec<Real>,
@@ -119,6 +124,7 @@ impl<D: Dim> Simulation<D> {
             clock: Clock::default(),
             grid: CellGrid::default(),
             fluid_out: Vec::new(),
+            open: Vec::new(),
             bound_out: Vec::new(),
             press_f: Vec::new(),
             press_b: Vec::new(),
@@ -316,6 +322,7 @@ impl<D: Dim> Simulation<D> {
         }
         let t0 = Instant::now();
         self.remove_escaped(&mut events)?;
+        self.update_open_boundaries(self.clock.dt);
         self.check_state()?;
         self.times.integration += t0.elapsed().as_secs_f64();
         Ok(StepInfo { time: self.clock.time, dt: self.clock.dt, step: self.clock.step, events })
@@ -393,7 +400,7 @@ impl<D: Dim> Simulation<D> {
         // Prescribed boundary velocities (the commanded motion applies from this step on).
         for i in 0..self.bound.len() {
             let b = &self.bodies[self.bound.body[i] as usize];
-            if b.kind == BodyMotionKind::Moving {
+            if b.kind == BodyMotionKind::Moving && !b.open_boundary {
                 let v = b.point_velocity(self.bound.pos64[i].to3());
                 self.bound.vel[i] = D::narrow(D::P::from3(v));
             }
@@ -419,7 +426,8 @@ impl<D: Dim> Simulation<D> {
         self.fluid_out.resize(self.fluid.len(), FluidOut::default());
         self.bound_out.resize(na, BoundOut::default());
         let cfg = self.loop_config();
-        let body_moving: Vec<bool> = self.bodies.iter().map(|b| b.kind == BodyMotionKind::Moving).collect();
+        let body_moving: Vec<bool> =
+            self.bodies.iter().map(|b| b.kind == BodyMotionKind::Moving || b.open_boundary).collect();
         match self.setup.numerics.kernel {
             KernelKind::CubicSpline => self.run_loops(&cfg, &CubicSpline::new(c.h, D::D), &body_moving),
             KernelKind::WendlandC2 => self.run_loops(&cfg, &WendlandC2::new(c.h, D::D), &body_moving),

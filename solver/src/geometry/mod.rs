@@ -3,4 +3,5 @@
 
 pub mod lattice;
 pub mod mesh;
+pub mod pump2d;
 pub mod shapes;

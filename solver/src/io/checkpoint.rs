@@ -24,6 +24,8 @@ struct Meta {
     setup: Setup,
     bodies: Vec<Body>,
     clock: Clock,
+    #[serde(default)]
+    open: Vec<crate::open_boundary::OpenBoundaryState>,
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -81,7 +83,7 @@ fn arrays<D: Dim>(sim: &Simulation<D>) -> Vec<u8> {
 
 /// Serialise the full state.
 pub fn write<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Result<()> {
-    let meta = Meta { setup: sim.setup().clone(), bodies: sim.bodies.clone(), clock: sim.clock.clone() };
+    let meta = Meta { setup: sim.setup().clone(), bodies: sim.bodies.clone(), clock: sim.clock.clone(), open: sim.open.clone() };
     let text = serde_json::to_string(&meta).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
     let mut buf = Vec::new();
     buf.extend_from_slice(MAGIC);
@@ -233,5 +235,6 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     sim.bound = bound;
     sim.bodies = meta.bodies;
     sim.clock = meta.clock;
+    sim.open = meta.open;
     Ok(())
 }

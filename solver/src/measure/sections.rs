@@ -34,6 +34,12 @@ pub enum SectionShape {
         #[serde(default)]
         half_v: f64,
     },
+    /// 2D only: the circle of `radius` (m) about the section centre, normal radially outward
+    /// (`normal` is ignored): the flow out of or into a 2D impeller eye.
+    Ring {
+        /// Radius (m).
+        radius: f64,
+    },
 }
 
 /// A planar section.
@@ -101,7 +107,23 @@ impl Section {
                     4.0 * half_u * half_v
                 }
             }
+            SectionShape::Ring { radius } => 2.0 * std::f64::consts::PI * radius,
         }
+    }
+
+    /// For a point at offset `d` from the centre: the signed distance from the section
+    /// surface along its normal, the local unit normal, and whether it projects inside the
+    /// outline.
+    fn locate(&self, d: [f64; 3], dim: usize) -> (f64, [f64; 3], bool) {
+        if let SectionShape::Ring { radius } = self.outline {
+            let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            let n = if r > 0.0 { [d[0] / r, d[1] / r, 0.0] } else { [1.0, 0.0, 0.0] };
+            return (r - radius, n, true);
+        }
+        let n = unit(self.normal);
+        let dn = dot3(d, n);
+        let inplane = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
+        (dn, n, self.inside(inplane, n, dim))
     }
 
     /// Is the in-plane offset `d` (already without its normal component) inside the outline?
@@ -115,6 +137,7 @@ impl Section {
                 let b = dot3(d, v).abs();
                 a <= half_u && (dim == 2 || b <= half_v)
             }
+            SectionShape::Ring { .. } => true,
         }
     }
 }
@@ -123,7 +146,6 @@ impl Section {
 pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
     let c = sim.constants();
     let f = sim.fluid();
-    let n = unit(s.normal);
     let thick = s.thickness.unwrap_or(2.0 * c.h as f64);
     let half = 0.5 * thick;
     let (vol, q, pv, count) = det_fold(
@@ -132,10 +154,9 @@ pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
         |mut acc, i| {
                 let p = f.pos64[i].to3();
                 let d = [p[0] - s.center[0], p[1] - s.center[1], p[2] - s.center[2]];
-                let dn = dot3(d, n);
+                let (dn, n, inside) = s.locate(d, D::D);
                 if dn.abs() <= half {
-                    let inplane = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
-                    if s.inside(inplane, n, D::D) {
+                    if inside {
                         let v = f.vel[i].to3();
                         let vol = (c.mass / f.rho[i]) as f64;
                         acc.0 += vol;

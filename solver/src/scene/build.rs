@@ -43,6 +43,7 @@ impl Scene {
             checks: (&self.checks).into(),
             periodicity: Periodicity { axes: [per(d.periodic_x), per(d.periodic_y), per(d.periodic_z)] },
             domain: (d.lo, d.hi),
+            open_boundaries: self.open_boundaries.clone(),
         }
     }
 
@@ -57,6 +58,12 @@ impl Scene {
             PartSpec::Solid { shapes, minus } => Region { shapes: shapes.clone(), minus: minus.clone() }.fill(lat),
             PartSpec::Shell { shapes, minus, layers } => {
                 Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)
+            }
+            PartSpec::Impeller2d(im) => {
+                crate::geometry::lattice::segments_to_points(&im.segments(lat.dp), [lat.origin[0], lat.origin[1]], lat.dp)
+            }
+            PartSpec::Volute2d(v) => {
+                crate::geometry::lattice::segments_to_points(&v.segments(lat.dp), [lat.origin[0], lat.origin[1]], lat.dp)
             }
             PartSpec::Mesh { path, scale, rotate_deg, translate, layers, slice_point, slice_normal, slice_x } => {
                 use crate::geometry::lattice as gl;
@@ -109,6 +116,19 @@ impl Scene {
             }
             let pts: Vec<[f64; 3]> = nodes.iter().map(|n| lat.point(*n)).collect();
             sim.add_boundary(id, &pts)?;
+        }
+        for (i, z) in self.open_boundaries.iter().enumerate() {
+            let pts: Vec<[f64; 3]> =
+                buffer_nodes(z, &lat).into_iter().filter(|n| occupied.insert(*n)).map(|n| lat.point(n)).collect();
+            if pts.is_empty() {
+                return Err(SolverError::SceneValue {
+                    file: self.file.clone(),
+                    field: format!("open_boundaries[{i}].surface"),
+                    value: z.name.clone(),
+                    allowed: "generates no buffer particles at this dp: the zone is narrower than the lattice or covered by bodies".into(),
+                });
+            }
+            sim.add_open_boundary(i, &pts)?;
         }
         for (i, f) in self.fluid.iter().enumerate() {
             let mut nodes: Vec<[i64; 3]> = if let Some(fl) = &f.flood {
@@ -164,6 +184,33 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+impl Scene {
+    /// [`Scene::apply_profiles`] for a dimension-erased simulation.
+    pub fn apply_profiles_dyn(&self, sim: &mut dyn crate::scene::dynamic::DynSimulation, t: f64) -> Result<()> {
+        for b in &self.bodies {
+            if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
+                sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Lattice nodes of a zone's buffer: within the zone depth behind its surface.
+fn buffer_nodes(z: &crate::open_boundary::OpenBoundarySpec, lat: &crate::geometry::shapes::Lattice) -> Vec<[i64; 3]> {
+    use crate::open_boundary::ZoneSurface;
+    let depth = z.layers as f64 * lat.dp;
+    let (c, r) = match z.surface {
+        ZoneSurface::Plane { point, half_width, .. } => (point, half_width + depth),
+        ZoneSurface::Ring { center, radius } => (center, radius),
+    };
+    let (a, b) = lat.range([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r], lat.dp);
+    lat.select(a, b, |p| {
+        let (d, lateral) = z.surface.locate(p);
+        lateral && d < 0.0 && d >= -depth
+    })
 }
 
 /// Build the simulation a scene describes, in its dimension.

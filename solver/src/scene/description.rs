@@ -40,6 +40,9 @@ pub struct Scene {
     /// Flow sections.
     #[serde(default)]
     pub sections: Vec<Section>,
+    /// Inlet and outlet zones.
+    #[serde(default)]
+    pub open_boundaries: Vec<crate::open_boundary::OpenBoundarySpec>,
     /// Outputs.
     #[serde(default)]
     pub output: OutputSpec,
@@ -267,6 +270,10 @@ pub enum PartSpec {
         #[serde(default = "one_usize")]
         layers: usize,
     },
+    /// 2D only: the blades of a parametric impeller (see `geometry::pump2d`).
+    Impeller2d(crate::geometry::pump2d::Impeller2d),
+    /// 2D only: a parametric spiral volute with tongue and discharge channel.
+    Volute2d(crate::geometry::pump2d::Volute2d),
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
     Mesh {
         /// Path, relative to the scene file.
@@ -617,6 +624,31 @@ impl Scene {
                     }
                     PartSpec::Shell { layers, .. } => c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?,
                     PartSpec::Solid { .. } => {}
+                    PartSpec::Impeller2d(im) => {
+                        if d != 2 {
+                            return Err(c.err(&format!("{f}.kind"), "impeller2d", "is a 2D part: use a mesh in 3D"));
+                        }
+                        c.range(&format!("{f}.blades"), im.blades as f64, 1.0, 40.0, false)?;
+                        c.range(&format!("{f}.d2"), im.d2, 0.0, 100.0, true)?;
+                        c.range(&format!("{f}.d1"), im.d1, 0.0, im.d2, true)?;
+                        c.range(&format!("{f}.beta1_deg"), im.beta1_deg, 1.0, 90.0, false)?;
+                        c.range(&format!("{f}.beta2_deg"), im.beta2_deg, 1.0, 90.0, false)?;
+                        c.range(&format!("{f}.layers"), im.layers as f64, 1.0, 10.0, false)?;
+                        c.finite3(&format!("{f}.center"), im.center)?;
+                    }
+                    PartSpec::Volute2d(v) => {
+                        if d != 2 {
+                            return Err(c.err(&format!("{f}.kind"), "volute2d", "is a 2D part: use a mesh in 3D"));
+                        }
+                        c.range(&format!("{f}.d3"), v.d3, 0.0, 100.0, true)?;
+                        c.range(&format!("{f}.throat_width"), v.throat_width, 0.0, 100.0, true)?;
+                        c.range(&format!("{f}.discharge_length"), v.discharge_length, 0.0, 100.0, true)?;
+                        c.range(&format!("{f}.layers"), v.layers as f64, 1.0, 10.0, false)?;
+                        if !v.tongue_deg.is_finite() {
+                            return Err(c.err(&format!("{f}.tongue_deg"), v.tongue_deg, "must be finite"));
+                        }
+                        c.finite3(&format!("{f}.center"), v.center)?;
+                    }
                     PartSpec::Mesh { path, layers, scale, .. } => {
                         c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
                         c.range(&format!("{f}.scale"), *scale, 0.0, 1e6, true)?;
@@ -668,6 +700,12 @@ impl Scene {
             }
             match s.outline {
                 SectionShape::Disc { radius } => c.range(&format!("sections[{i}].radius"), radius, 0.0, 1e3, true)?,
+                SectionShape::Ring { radius } => {
+                    if d != 2 {
+                        return Err(c.err(&format!("sections[{i}].outline.shape"), "ring", "ring sections are 2D only"));
+                    }
+                    c.range(&format!("sections[{i}].radius"), radius, 0.0, 1e3, true)?
+                }
                 SectionShape::Rectangle { half_u, half_v, .. } => {
                     c.range(&format!("sections[{i}].half_u"), half_u, 0.0, 1e3, true)?;
                     if d == 3 {
@@ -679,11 +717,74 @@ impl Scene {
                 c.range(&format!("sections[{i}].thickness"), t, 0.0, 1e3, true)?;
             }
         }
+        self.validate_open_boundaries(&c, &names)?;
         let o = &self.output;
         c.range("output.snapshot_every", o.snapshot_every, 0.0, 1e6, false)?;
         c.range("output.series_every", o.series_every, 0.0, 1e6, false)?;
         c.range("output.checkpoint_every", o.checkpoint_every, 0.0, 1e6, false)?;
         c.range("run.end_time", self.run.end_time, 0.0, 1e6, false)?;
+        Ok(())
+    }
+}
+
+impl Scene {
+    fn validate_open_boundaries(&self, c: &Checker<'_>, bodies: &std::collections::HashSet<&str>) -> Result<()> {
+        use crate::open_boundary::{ZoneKind, ZoneSurface, ZoneVelocity};
+        let d = self.scene.dimensions;
+        let h = self.numerics.coefh * (d as f64).sqrt() * self.numerics.dp;
+        let min_layers = (2.0 * h / self.numerics.dp - 1e-9).ceil();
+        let mut names = std::collections::HashSet::new();
+        for (i, z) in self.open_boundaries.iter().enumerate() {
+            let f = format!("open_boundaries[{i}]");
+            if bodies.contains(z.name.as_str()) || !names.insert(z.name.as_str()) {
+                return Err(c.err(&format!("{f}.name"), &z.name, "must be unique among bodies and open boundaries"));
+            }
+            c.range(&format!("{f}.layers"), z.layers as f64, min_layers, 20.0, false)?;
+            if !z.pressure.is_finite() {
+                return Err(c.err(&format!("{f}.pressure"), z.pressure, "must be finite (Pa)"));
+            }
+            c.range(&format!("{f}.throttle_zeta"), z.throttle_zeta, 0.0, 1e6, false)?;
+            if z.throttle_zeta > 0.0 && z.kind == ZoneKind::Inlet {
+                return Err(c.err(&format!("{f}.throttle_zeta"), z.throttle_zeta, "a throttle belongs on an outlet"));
+            }
+            c.range(&format!("{f}.relaxation"), z.relaxation, 0.0, 1e3, false)?;
+            match &z.velocity {
+                ZoneVelocity::Fixed { speed } => c.range(&format!("{f}.velocity.speed"), *speed, 0.0, 1e4, false)?,
+                ZoneVelocity::Matched { zone } => {
+                    let ok = z.kind == ZoneKind::Inlet
+                        && self.open_boundaries.iter().any(|o| &o.name == zone && o.kind == ZoneKind::Outlet);
+                    if !ok {
+                        return Err(c.err(&format!("{f}.velocity.zone"), zone, "a matched inlet must name an outlet zone of this scene"));
+                    }
+                }
+                ZoneVelocity::Extrapolated => {}
+            }
+            let center = match &z.surface {
+                ZoneSurface::Plane { point, normal, half_width } => {
+                    c.finite3(&format!("{f}.surface.point"), *point)?;
+                    let nn = normal.iter().map(|x| x * x).sum::<f64>();
+                    if !(nn > 0.0 && nn.is_finite()) {
+                        return Err(c.err(&format!("{f}.surface.normal"), format!("{normal:?}"), "must be a non-zero vector"));
+                    }
+                    c.range(&format!("{f}.surface.half_width"), *half_width, 0.0, 1e3, true)?;
+                    *point
+                }
+                ZoneSurface::Ring { center, radius } => {
+                    if d != 2 {
+                        return Err(c.err(&format!("{f}.surface.shape"), "ring", "ring zones are 2D only"));
+                    }
+                    c.finite3(&format!("{f}.surface.center"), *center)?;
+                    let depth = z.layers as f64 * self.numerics.dp;
+                    c.range(&format!("{f}.surface.radius"), *radius, depth, 1e3, true)?;
+                    *center
+                }
+            };
+            for k in 0..d {
+                if center[k] < self.domain.lo[k] || center[k] > self.domain.hi[k] {
+                    return Err(c.err(&format!("{f}.surface"), format!("{center:?}"), "must lie inside the domain box"));
+                }
+            }
+        }
         Ok(())
     }
 }

@@ -65,6 +65,10 @@ pub trait DynSimulation: Send {
     fn density_deviation_quantile(&self, q: f64) -> f64;
     /// Particle-scale density noise (see [`Simulation::density_noise_quantile`]).
     fn density_noise_quantile(&self, q: f64) -> f64;
+    /// Boundary particle positions (m) with their body index.
+    fn boundary_positions(&self) -> Vec<([f64; 3], u16)>;
+    /// Open-boundary zones: name, kind and state.
+    fn open_boundary_states(&self) -> Vec<(String, crate::open_boundary::ZoneKind, crate::open_boundary::OpenBoundaryState)>;
 }
 
 /// A copy of the fluid state for post-processing.
@@ -155,6 +159,13 @@ impl<D: Dim> DynSimulation for Simulation<D> {
     }
     fn density_noise_quantile(&self, q: f64) -> f64 {
         Simulation::density_noise_quantile(self, q)
+    }
+    fn boundary_positions(&self) -> Vec<([f64; 3], u16)> {
+        let b = self.boundary();
+        b.pos64.iter().zip(&b.body).map(|(p, k)| (p.to3(), *k)).collect()
+    }
+    fn open_boundary_states(&self) -> Vec<(String, crate::open_boundary::ZoneKind, crate::open_boundary::OpenBoundaryState)> {
+        self.open_boundaries().map(|(s, st)| (s.name.clone(), s.kind, st.clone())).collect()
     }
     fn density_deviation_quantile(&self, q: f64) -> f64 {
         let rho0 = self.constants().rho0 as f64;

@@ -118,11 +118,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     eval.sample(sim.as_ref());
     while sim.time() < end {
         let t = sim.time();
-        for b in &scene.bodies {
-            if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
-                sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
-            }
-        }
+        scene.apply_profiles_dyn(sim.as_mut(), t)?;
         let n = (sim.fluid_count() + sim.boundary_count()) as f64;
         match sim.step() {
             Ok(_) => p_steps += n,

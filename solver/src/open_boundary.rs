@@ -1,0 +1,409 @@
+//! Open boundaries: inlet and outlet buffer zones (after Tafuni et al. 2018, simplified).
+//!
+//! A zone is a layer of *buffer particles* `layers * dp` deep behind a surface whose normal
+//! points into the fluid domain: a plane (a pipe end) or, in 2D, a ring (the eye of a 2D
+//! impeller, fluid outside the ring). Buffer particles live in the boundary set as a body of
+//! their own, so the fluid sees them as neighbours exactly like dynamic boundary particles,
+//! but their velocity and density are set by the zone every step instead of by the boundary
+//! density equation:
+//!
+//! - **velocity**: along the surface normal, either fixed by the scene or *extrapolated*: the
+//!   volume-weighted mean normal velocity of the fluid in the slab of one kernel support in
+//!   front of the surface (a plug-flow assumption across the section: put zones where the
+//!   flow is pipe-like). Backflow is not modelled: the extrapolated speed is clamped at zero
+//!   in the reverse direction, so a closed valve stops the flow instead of reversing it.
+//! - **density**: that of the zone pressure by the equation of state. For an outlet, the
+//!   pressure is `p + zeta rho0 u |u| / 2` with `u` the outflow speed and `zeta` a throttle
+//!   loss coefficient: a valve downstream of the flange, so a pressure inlet and a throttled
+//!   outlet let the flow rate follow from the pump's head curve and the system curve, as on a
+//!   test rig.
+//!
+//! Inlet buffer particles that cross the surface become fluid particles (new ids) and the
+//! buffer particle is put back by the zone depth; fluid particles that cross an outlet surface
+//! become buffer particles and are deleted once they are a zone depth behind it. Created and
+//! deleted particles are counted per zone (they are not "lost").
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::bodies::BodyMotionKind;
+use crate::error::Result;
+use crate::equations::interaction::FluidOut;
+use crate::math::{dot3, Dim, Real, VectorOps};
+use crate::simulation::{BodyId, Simulation};
+
+/// The surface of a zone. Its normal points into the fluid domain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ZoneSurface {
+    /// A plane through `point` with unit `normal` (into the domain), limited laterally to
+    /// `half_width` (m) from `point`: a disc of that radius in 3D, a segment in 2D.
+    Plane {
+        /// A point of the plane, the centre of the section (m).
+        point: [f64; 3],
+        /// Normal into the fluid domain.
+        normal: [f64; 3],
+        /// Lateral half-size (m).
+        half_width: f64,
+    },
+    /// 2D only: a circle of `radius` (m) about `center`; fluid outside, normal radially out.
+    Ring {
+        /// Centre (m).
+        center: [f64; 3],
+        /// Radius (m).
+        radius: f64,
+    },
+}
+
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let n = dot3(a, a).sqrt();
+    if n > 0.0 {
+        [a[0] / n, a[1] / n, a[2] / n]
+    } else {
+        [0.0, 0.0, 0.0]
+    }
+}
+
+impl ZoneSurface {
+    /// Unit normal (into the domain) at `p`.
+    pub fn normal_at(&self, p: [f64; 3]) -> [f64; 3] {
+        match self {
+            ZoneSurface::Plane { normal, .. } => unit(*normal),
+            ZoneSurface::Ring { center, .. } => unit([p[0] - center[0], p[1] - center[1], 0.0]),
+        }
+    }
+
+    /// Signed distance of `p` from the surface (m), positive on the domain side, and whether
+    /// `p` lies within the zone's lateral extent.
+    pub fn locate(&self, p: [f64; 3]) -> (f64, bool) {
+        match self {
+            ZoneSurface::Plane { point, normal, half_width } => {
+                let n = unit(*normal);
+                let d = [p[0] - point[0], p[1] - point[1], p[2] - point[2]];
+                let dn = dot3(d, n);
+                let lat = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
+                (dn, dot3(lat, lat) <= half_width * half_width)
+            }
+            ZoneSurface::Ring { center, radius } => {
+                let r = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+                (r - radius, true)
+            }
+        }
+    }
+
+    /// `p` moved by `s` (m) along the normal field (negative: away from the domain).
+    pub fn displace(&self, p: [f64; 3], s: f64) -> [f64; 3] {
+        let n = self.normal_at(p);
+        [p[0] + s * n[0], p[1] + s * n[1], p[2] + s * n[2]]
+    }
+
+    /// Speed of the buffer at `p` relative to the speed at the surface: 1 for a plane,
+    /// `R / r` for a ring (the radial source flow `u ~ 1/r`, which also makes the particles
+    /// crossing the ring carry exactly the flux `u(R) 2 pi R`).
+    pub fn speed_factor(&self, p: [f64; 3]) -> f64 {
+        match self {
+            ZoneSurface::Plane { .. } => 1.0,
+            ZoneSurface::Ring { center, radius } => {
+                let r = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+                radius / r.max(1e-3 * radius)
+            }
+        }
+    }
+
+    /// Geometric area of the surface (m^2; m in 2D).
+    pub fn area(&self, dim: usize) -> f64 {
+        match self {
+            ZoneSurface::Plane { half_width, .. } => {
+                if dim == 2 {
+                    2.0 * half_width
+                } else {
+                    std::f64::consts::PI * half_width * half_width
+                }
+            }
+            ZoneSurface::Ring { radius, .. } => 2.0 * std::f64::consts::PI * radius,
+        }
+    }
+}
+
+/// Inlet or outlet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZoneKind {
+    /// Fluid enters the domain through the surface.
+    Inlet,
+    /// Fluid leaves the domain through the surface.
+    Outlet,
+}
+
+/// How the zone's normal velocity is set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ZoneVelocity {
+    /// Mean normal velocity of the fluid in front of the surface.
+    Extrapolated,
+    /// A fixed speed (m/s) in the flow direction (into the domain for an inlet, out for an
+    /// outlet).
+    Fixed {
+        /// Speed (m/s), >= 0.
+        speed: f64,
+    },
+    /// Inlets: deliver what another zone (an outlet) takes out, as in a closed test loop: the
+    /// speed is that zone's flux over this zone's area, plus a correction that returns any
+    /// difference in the particle counts transferred by the two zones over `relaxation`
+    /// (default 0.02 s), so the fluid mass in the domain is conserved without drift.
+    Matched {
+        /// Name of the zone whose flux this inlet returns.
+        zone: String,
+    },
+}
+
+fn extrapolated() -> ZoneVelocity {
+    ZoneVelocity::Extrapolated
+}
+
+fn four() -> usize {
+    4
+}
+
+/// `[[open_boundaries]]`: one inlet or outlet zone.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenBoundarySpec {
+    /// Unique name; also the name of the zone's buffer body.
+    pub name: String,
+    /// `inlet` or `outlet`.
+    pub kind: ZoneKind,
+    /// The surface, e.g. `{ shape = "plane", point = [..], normal = [..], half_width = 0.06 }`.
+    pub surface: ZoneSurface,
+    /// Buffer depth in particle spacings (must cover the kernel support); default 4.
+    #[serde(default = "four")]
+    pub layers: usize,
+    /// Static pressure of the zone (Pa, same reference as the equation of state).
+    #[serde(default)]
+    pub pressure: f64,
+    /// Normal velocity: `{ mode = "extrapolated" }` (default) or `{ mode = "fixed", speed = 2.0 }`.
+    #[serde(default = "extrapolated")]
+    pub velocity: ZoneVelocity,
+    /// Outlets: throttle loss coefficient zeta (-): the zone pressure rises by
+    /// `zeta rho0 u^2 / 2` with the outflow speed u. 0 = no valve.
+    #[serde(default)]
+    pub throttle_zeta: f64,
+    /// Time constant (s) of a first-order filter on the extrapolated speed; 0 = none.
+    #[serde(default)]
+    pub relaxation: f64,
+}
+
+/// Run-time state of a zone (checkpointed).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OpenBoundaryState {
+    /// The zone's buffer body.
+    pub body: BodyId,
+    /// Current speed in the flow direction (m/s, >= 0).
+    pub speed: f64,
+    /// Current zone pressure (Pa).
+    pub pressure: f64,
+    /// Volume flux in the flow direction, `speed * area` (m^3/s; m^2/s in 2D).
+    pub flux: f64,
+    /// Fluid particles created (inlet) or absorbed (outlet) so far.
+    pub transferred: u64,
+}
+
+impl<D: Dim> Simulation<D> {
+    /// The open-boundary zones' specifications and states.
+    pub fn open_boundaries(&self) -> impl Iterator<Item = (&OpenBoundarySpec, &OpenBoundaryState)> {
+        self.setup().open_boundaries.iter().zip(self.open.iter())
+    }
+
+    /// Create the buffer body of zone `index` (of `Setup::open_boundaries`) with buffer
+    /// particles at `positions` (m): the lattice nodes within the zone depth behind its surface.
+    pub fn add_open_boundary(&mut self, index: usize, positions: &[[f64; 3]]) -> Result<()> {
+        let spec = self.setup().open_boundaries[index].clone();
+        let center = match spec.surface {
+            ZoneSurface::Plane { point, .. } => point,
+            ZoneSurface::Ring { center, .. } => center,
+        };
+        let body = self.add_body(&spec.name, BodyMotionKind::Fixed, center, [0.0, 0.0, 1.0])?;
+        self.bodies[body].open_boundary = true;
+        self.add_boundary(body, positions)?;
+        let rho = self.constants().density_for_pressure(spec.pressure) as Real;
+        for (i, b) in self.bound.body.iter().enumerate() {
+            if *b as usize == body {
+                self.bound.rho[i] = rho;
+                self.bound.rho_prev[i] = rho;
+            }
+        }
+        while self.open.len() <= index {
+            self.open.push(OpenBoundaryState::default());
+        }
+        self.open[index] = OpenBoundaryState { body, speed: 0.0, pressure: spec.pressure, flux: 0.0, transferred: 0 };
+        Ok(())
+    }
+
+    /// Advance every zone by `dt`: measure, move buffers, create and absorb particles, and set
+    /// buffer velocity and density. Called at the end of each step.
+    pub(crate) fn update_open_boundaries(&mut self, dt: f64) {
+        // Outlets first, so that matched inlets return this step's outflow.
+        let specs = &self.setup().open_boundaries;
+        let mut order: Vec<usize> = (0..self.open.len()).filter(|&z| specs[z].kind == ZoneKind::Outlet).collect();
+        order.extend((0..self.open.len()).filter(|&z| specs[z].kind == ZoneKind::Inlet));
+        for z in order {
+            self.update_zone(z, dt);
+        }
+    }
+
+    fn update_zone(&mut self, z: usize, dt: f64) {
+        let spec = self.setup().open_boundaries[z].clone();
+        let body = self.open[z].body as u16;
+        let c = *self.constants();
+        let depth = spec.layers as f64 * c.dp as f64;
+        let slab = c.support as f64;
+        let sign = match spec.kind {
+            ZoneKind::Inlet => 1.0,
+            ZoneKind::Outlet => -1.0,
+        };
+        // Measure the fluid in front of the surface.
+        let surf = &spec.surface;
+        let f = &self.fluid;
+        let (vol, vn) = (0..f.len())
+            .into_par_iter()
+            .fold(
+                || (0.0f64, 0.0f64),
+                |mut acc, i| {
+                    let p = f.pos64[i].to3();
+                    let (d, lat) = surf.locate(p);
+                    if lat && d >= 0.0 && d < slab {
+                        let v = f.vel[i].to3();
+                        let n = surf.normal_at(p);
+                        let w = (c.mass / f.rho[i]) as f64;
+                        acc.0 += w;
+                        acc.1 += w * (v[0] as f64 * n[0] + v[1] as f64 * n[1] + v[2] as f64 * n[2]);
+                    }
+                    acc
+                },
+            )
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let matched = match &spec.velocity {
+            ZoneVelocity::Matched { zone } => {
+                let other = self.setup().open_boundaries.iter().position(|o| &o.name == zone);
+                other.map(|o| (self.open[o].flux, self.open[o].transferred))
+            }
+            _ => None,
+        };
+        let area = surf.area(D::D);
+        let st = &mut self.open[z];
+        let target = match spec.velocity {
+            ZoneVelocity::Fixed { speed } => speed,
+            ZoneVelocity::Matched { .. } => {
+                let (flux, out_count) = matched.unwrap_or((0.0, st.transferred));
+                let tau = if spec.relaxation > 0.0 { spec.relaxation } else { 0.02 };
+                let deficit = out_count as f64 - st.transferred as f64;
+                (flux / area + deficit * (c.dp as f64).powi(D::D as i32) / (area * tau)).max(0.0)
+            }
+            ZoneVelocity::Extrapolated => {
+                if vol > 0.0 {
+                    (sign * vn / vol).max(0.0)
+                } else {
+                    st.speed
+                }
+            }
+        };
+        st.speed = if spec.relaxation > 0.0 && matches!(spec.velocity, ZoneVelocity::Extrapolated) {
+            st.speed + (target - st.speed) * (dt / spec.relaxation).min(1.0)
+        } else {
+            target
+        };
+        st.pressure = match spec.kind {
+            ZoneKind::Inlet => spec.pressure,
+            ZoneKind::Outlet => spec.pressure + 0.5 * spec.throttle_zeta * c.rho0 as f64 * st.speed * st.speed,
+        };
+        st.flux = st.speed * area;
+        let speed = st.speed;
+        let rho = c.density_for_pressure(st.pressure) as Real;
+        let un = sign * speed;
+
+        // Move the buffer particles along the normal field, then create or delete.
+        let mut new_fluid: Vec<(D::P, D::V)> = Vec::new();
+        let mut keep_bound: Vec<u32> = Vec::with_capacity(self.bound.len());
+        let b = &mut self.bound;
+        for i in 0..b.len() {
+            if b.body[i] != body {
+                keep_bound.push(i as u32);
+                continue;
+            }
+            let p0 = b.pos64[i].to3();
+            let p = surf.displace(p0, un * surf.speed_factor(p0) * dt);
+            let n = surf.normal_at(p);
+            let u = un * surf.speed_factor(p);
+            let mut v = D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]));
+            let (d, _) = surf.locate(p);
+            let mut p = p;
+            match spec.kind {
+                ZoneKind::Inlet if d >= 0.0 => {
+                    new_fluid.push((D::P::from3(p), v));
+                    p = surf.displace(p, -depth);
+                    let u = un * surf.speed_factor(p);
+                    v = D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]));
+                }
+                ZoneKind::Outlet if d < -depth => continue,
+                _ => {}
+            }
+            b.pos64[i] = D::P::from3(p);
+            b.vel[i] = v;
+            b.vel_prev[i] = v;
+            b.rho[i] = rho;
+            b.rho_prev[i] = rho;
+            keep_bound.push(i as u32);
+        }
+        let removed_buffer = b.len() - keep_bound.len();
+        if removed_buffer > 0 {
+            b.permute(&keep_bound);
+        }
+        // Outlet: fluid that crossed the surface joins the buffer.
+        let mut absorbed = 0usize;
+        if spec.kind == ZoneKind::Outlet {
+            let f = &self.fluid;
+            let crossed: Vec<bool> = (0..f.len())
+                .into_par_iter()
+                .map(|i| {
+                    let (d, lat) = surf.locate(f.pos64[i].to3());
+                    lat && d < 0.0 && d >= -depth
+                })
+                .collect();
+            absorbed = crossed.iter().filter(|x| **x).count();
+            if absorbed > 0 {
+                let mut keep = Vec::with_capacity(f.len() - absorbed);
+                let mut moved = Vec::with_capacity(absorbed);
+                for (i, x) in crossed.iter().enumerate() {
+                    if *x {
+                        moved.push(i);
+                    } else {
+                        keep.push(i as u32);
+                    }
+                }
+                for &i in &moved {
+                    let p = self.fluid.pos64[i];
+                    let n = surf.normal_at(p.to3());
+                    let v = D::narrow(D::P::from3([un * n[0], un * n[1], un * n[2]]));
+                    let id = self.fluid.id[i];
+                    self.bound.push(p, v, rho, id, body);
+                }
+                self.fluid.permute(&keep);
+                let out: Vec<_> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
+                self.fluid_out = out;
+            }
+        }
+        // Inlet: new fluid particles.
+        for (p, v) in &new_fluid {
+            let id = self.clock.next_id;
+            self.clock.next_id += 1;
+            self.fluid.push(*p, *v, rho, id, 0);
+            self.fluid_out.push(FluidOut::<D>::default());
+        }
+        let st = &mut self.open[z];
+        st.transferred += (new_fluid.len() + absorbed) as u64;
+        let bd = &mut self.bodies[body as usize];
+        bd.particle_count = bd.particle_count + absorbed - removed_buffer;
+    }
+}
