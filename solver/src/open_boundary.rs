@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use crate::bodies::BodyMotionKind;
 use crate::error::Result;
 use crate::equations::interaction::FluidOut;
-use crate::math::{dot3, Dim, Real, VectorOps};
+use crate::math::{det_fold, dot3, Dim, Real, VectorOps};
 use crate::simulation::{BodyId, Simulation};
 
 /// The surface of a zone. Its normal points into the fluid domain.
@@ -178,9 +178,11 @@ pub struct OpenBoundarySpec {
     /// Buffer depth in particle spacings (must cover the kernel support); default 4.
     #[serde(default = "four")]
     pub layers: usize,
-    /// Static pressure of the zone (Pa, same reference as the equation of state).
+    /// Static pressure of the zone (Pa, same reference as the equation of state). Omitted:
+    /// the density is extrapolated (the mean density of the fluid in front of the surface),
+    /// which is what a velocity inlet needs so that no pressure jump forms at its interface.
     #[serde(default)]
-    pub pressure: f64,
+    pub pressure: Option<f64>,
     /// Normal velocity: `{ mode = "extrapolated" }` (default) or `{ mode = "fixed", speed = 2.0 }`.
     #[serde(default = "extrapolated")]
     pub velocity: ZoneVelocity,
@@ -206,6 +208,12 @@ pub struct OpenBoundaryState {
     pub flux: f64,
     /// Fluid particles created (inlet) or absorbed (outlet) so far.
     pub transferred: u64,
+    /// Buffer particles at the start (the outlet keeps its buffer at this count).
+    #[serde(default)]
+    pub nominal: usize,
+    /// Fluid particles that flowed back into an inlet's buffer and were deleted.
+    #[serde(default)]
+    pub backflow: u64,
 }
 
 impl<D: Dim> Simulation<D> {
@@ -225,7 +233,7 @@ impl<D: Dim> Simulation<D> {
         let body = self.add_body(&spec.name, BodyMotionKind::Fixed, center, [0.0, 0.0, 1.0])?;
         self.bodies[body].open_boundary = true;
         self.add_boundary(body, positions)?;
-        let rho = self.constants().density_for_pressure(spec.pressure) as Real;
+        let rho = self.constants().density_for_pressure(spec.pressure.unwrap_or(self.constants().p_background as f64)) as Real;
         for (i, b) in self.bound.body.iter().enumerate() {
             if *b as usize == body {
                 self.bound.rho[i] = rho;
@@ -235,7 +243,15 @@ impl<D: Dim> Simulation<D> {
         while self.open.len() <= index {
             self.open.push(OpenBoundaryState::default());
         }
-        self.open[index] = OpenBoundaryState { body, speed: 0.0, pressure: spec.pressure, flux: 0.0, transferred: 0 };
+        self.open[index] = OpenBoundaryState {
+            body,
+            speed: 0.0,
+            pressure: spec.pressure.unwrap_or(0.0),
+            flux: 0.0,
+            transferred: 0,
+            nominal: positions.len(),
+            backflow: 0,
+        };
         Ok(())
     }
 
@@ -264,26 +280,25 @@ impl<D: Dim> Simulation<D> {
         // Measure the fluid in front of the surface.
         let surf = &spec.surface;
         let f = &self.fluid;
-        let (vol, vn) = (0..f.len())
-            .into_par_iter()
-            .fold(
-                || (0.0f64, 0.0f64),
-                |mut acc, i| {
-                    let p = f.pos64[i].to3();
-                    let (d, lat) = surf.locate(p);
-                    if lat && d >= 0.0 && d < slab {
-                        let v = f.vel[i].to3();
-                        let n = surf.normal_at(p);
-                        let w = (c.mass / f.rho[i]) as f64;
-                        acc.0 += w;
-                        acc.1 += w * (v[0] as f64 * n[0] + v[1] as f64 * n[1] + v[2] as f64 * n[2]);
-                    }
-                    acc
-                },
-            )
-            .collect::<Vec<_>>()
-            .into_iter()
-            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        // Fixed-chunk reduction: the sums are bit-identical whatever the thread count.
+        let (vol, vn, count) = det_fold(
+            f.len(),
+            (0.0f64, 0.0f64, 0usize),
+            |mut acc, i| {
+                let p = f.pos64[i].to3();
+                let (d, lat) = surf.locate(p);
+                if lat && d >= 0.0 && d < slab {
+                    let v = f.vel[i].to3();
+                    let n = surf.normal_at(p);
+                    let w = (c.mass / f.rho[i]) as f64;
+                    acc.0 += w;
+                    acc.1 += w * (v[0] as f64 * n[0] + v[1] as f64 * n[1] + v[2] as f64 * n[2]);
+                    acc.2 += 1;
+                }
+                acc
+            },
+            |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
+        );
         let matched = match &spec.velocity {
             ZoneVelocity::Matched { zone } => {
                 let other = self.setup().open_boundaries.iter().position(|o| &o.name == zone);
@@ -292,14 +307,15 @@ impl<D: Dim> Simulation<D> {
             _ => None,
         };
         let area = surf.area(D::D);
+        let tau = if spec.relaxation > 0.0 { spec.relaxation } else { 0.02 };
+        let cell = (c.dp as f64).powi(D::D as i32);
         let st = &mut self.open[z];
         let target = match spec.velocity {
             ZoneVelocity::Fixed { speed } => speed,
             ZoneVelocity::Matched { .. } => {
                 let (flux, out_count) = matched.unwrap_or((0.0, st.transferred));
-                let tau = if spec.relaxation > 0.0 { spec.relaxation } else { 0.02 };
                 let deficit = out_count as f64 - st.transferred as f64;
-                (flux / area + deficit * (c.dp as f64).powi(D::D as i32) / (area * tau)).max(0.0)
+                (flux / area + deficit * cell / (area * tau)).max(0.0)
             }
             ZoneVelocity::Extrapolated => {
                 if vol > 0.0 {
@@ -309,18 +325,26 @@ impl<D: Dim> Simulation<D> {
                 }
             }
         };
-        st.speed = if spec.relaxation > 0.0 && matches!(spec.velocity, ZoneVelocity::Extrapolated) {
+        let speed = if spec.relaxation > 0.0 && matches!(spec.velocity, ZoneVelocity::Extrapolated) {
             st.speed + (target - st.speed) * (dt / spec.relaxation).min(1.0)
         } else {
             target
         };
-        st.pressure = match spec.kind {
-            ZoneKind::Inlet => spec.pressure,
-            ZoneKind::Outlet => spec.pressure + 0.5 * spec.throttle_zeta * c.rho0 as f64 * st.speed * st.speed,
-        };
+        st.speed = speed;
+        let rho = match spec.pressure {
+            Some(p) => {
+                let valve = if spec.kind == ZoneKind::Outlet { 0.5 * spec.throttle_zeta * c.rho0 as f64 * speed * speed } else { 0.0 };
+                st.pressure = p + valve;
+                c.density_for_pressure(st.pressure)
+            }
+            None => {
+                let r = if vol > 0.0 { count as f64 * c.mass as f64 / vol } else { c.rho0 as f64 };
+                st.pressure = c.pressure(r as Real) as f64;
+                r
+            }
+        } as Real;
         st.flux = st.speed * area;
         let speed = st.speed;
-        let rho = c.density_for_pressure(st.pressure) as Real;
         let un = sign * speed;
 
         // Move the buffer particles along the normal field, then create or delete.
@@ -362,6 +386,25 @@ impl<D: Dim> Simulation<D> {
         }
         // Outlet: fluid that crossed the surface joins the buffer.
         let mut absorbed = 0usize;
+        let mut backflow = 0usize;
+        // Planar inlets delete fluid that flows back into the buffer (it would sit behind the
+        // buffer, unconnected). A ring inlet does not: in a 2D eye the swirl carries fluid
+        // across the ring both ways, and deleting it starves the eye (measured on the pump).
+        if spec.kind == ZoneKind::Inlet && matches!(spec.surface, ZoneSurface::Plane { .. }) {
+            let f = &self.fluid;
+            let keep: Vec<u32> = (0..f.len() as u32)
+                .filter(|&i| {
+                    let (d, lat) = surf.locate(f.pos64[i as usize].to3());
+                    !(lat && d < 0.0 && d >= -depth - slab)
+                })
+                .collect();
+            backflow = f.len() - keep.len();
+            if backflow > 0 {
+                let out: Vec<_> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
+                self.fluid.permute(&keep);
+                self.fluid_out = out;
+            }
+        }
         if spec.kind == ZoneKind::Outlet {
             let f = &self.fluid;
             let crossed: Vec<bool> = (0..f.len())
@@ -399,10 +442,11 @@ impl<D: Dim> Simulation<D> {
             let id = self.clock.next_id;
             self.clock.next_id += 1;
             self.fluid.push(*p, *v, rho, id, 0);
-            self.fluid_out.push(FluidOut::<D>::default());
+            self.fluid_out.push(FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() });
         }
         let st = &mut self.open[z];
         st.transferred += (new_fluid.len() + absorbed) as u64;
+        st.backflow += backflow as u64;
         let bd = &mut self.bodies[body as usize];
         bd.particle_count = bd.particle_count + absorbed - removed_buffer;
     }

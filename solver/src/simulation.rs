@@ -802,7 +802,11 @@ impl<D: Dim> Simulation<D> {
         if frac > 0.0 {
             let thr = (frac * self.consts.dp as f64) as Real;
             let thr2 = thr * thr;
-            if let Some(i) = self.fluid_out.par_iter().position_first(|o| o.min_bd2 < thr2) {
+            // Buffer particles of open boundaries are fluid-like: coming close to one is no penetration.
+            let open = |o: &FluidOut<D>| {
+                self.bound.body.get(o.nearest as usize).is_some_and(|&b| self.bodies[b as usize].open_boundary)
+            };
+            if let Some(i) = self.fluid_out.par_iter().position_first(|o| o.min_bd2 < thr2 && !open(o)) {
                 let o = &self.fluid_out[i];
                 let body = self
                     .bound

@@ -740,8 +740,12 @@ impl Scene {
                 return Err(c.err(&format!("{f}.name"), &z.name, "must be unique among bodies and open boundaries"));
             }
             c.range(&format!("{f}.layers"), z.layers as f64, min_layers, 20.0, false)?;
-            if !z.pressure.is_finite() {
-                return Err(c.err(&format!("{f}.pressure"), z.pressure, "must be finite (Pa)"));
+            if let Some(p) = z.pressure {
+                if !p.is_finite() {
+                    return Err(c.err(&format!("{f}.pressure"), p, "must be finite (Pa)"));
+                }
+            } else if z.kind == ZoneKind::Outlet && z.throttle_zeta > 0.0 {
+                return Err(c.err(&format!("{f}.pressure"), "missing", "a throttled outlet needs the back pressure (Pa)"));
             }
             c.range(&format!("{f}.throttle_zeta"), z.throttle_zeta, 0.0, 1e6, false)?;
             if z.throttle_zeta > 0.0 && z.kind == ZoneKind::Inlet {
