@@ -1,0 +1,76 @@
+//! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 6 mm, 400 then 800 rpm): the
+//! impeller turns the right way, water goes from suction to discharge, the fluid torque
+//! opposes the rotation, the head rises with speed, and
+//! the closed-loop inlet keeps the fluid mass constant.
+
+mod common;
+
+use pumpsph_solver::scene::MotionProfile;
+use pumpsph_solver::D2;
+
+#[derive(Default, Debug)]
+struct Window {
+    t: f64,
+    torque: f64,
+    q_suction: f64,
+    q_discharge: f64,
+    dp: f64,
+}
+
+#[test]
+fn coarse_pump_pumps() {
+    let mut scene = common::scene("pump/pump_2d.toml");
+    scene.numerics.dp = 0.006;
+    // Sound speed for the highest tip speed of this test (800 rpm).
+    scene.physics.speed_ref = std::f64::consts::PI * 0.319 * 800.0 / 60.0;
+    let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
+    scene.bodies[imp].profile = Some(MotionProfile {
+        rpm: vec![[0.0, 0.0], [0.05, 400.0], [0.3, 400.0], [0.35, 800.0]],
+        velocity: [0.0; 3],
+    });
+    let mut sim = scene.build_into::<D2>().expect("build");
+    let n0 = sim.fluid().len();
+    let id = sim.body_id("impeller").expect("body");
+    let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
+    let (suction, discharge) = (sec("suction"), sec("discharge"));
+    let windows = [(0.2, 0.3), (0.42, 0.5)];
+    let mut w = [Window::default(), Window::default()];
+    while sim.time() < windows[1].1 {
+        let t = sim.time();
+        scene.apply_profiles(&mut sim, t).expect("profile");
+        let info = sim.step().unwrap_or_else(|e| panic!("pump blew up: {e}"));
+        for (k, (a, b)) in windows.iter().enumerate() {
+            if info.time > *a && info.time <= *b {
+                let s = pumpsph_solver::measure::section(&sim, &suction);
+                let d = pumpsph_solver::measure::section(&sim, &discharge);
+                let x = &mut w[k];
+                x.t += info.dt;
+                x.torque += sim.bodies()[id].axial_torque() * info.dt;
+                x.q_suction += s.flow_rate * info.dt;
+                x.q_discharge += d.flow_rate * info.dt;
+                x.dp += (d.pressure - s.pressure) * info.dt;
+            }
+        }
+    }
+    for x in w.iter_mut() {
+        x.torque /= x.t;
+        x.q_suction /= x.t;
+        x.q_discharge /= x.t;
+        x.dp /= x.t;
+    }
+    let n1 = sim.fluid().len();
+    let angle = sim.bodies()[id].angle;
+    println!("400 rpm: {:?}\n800 rpm: {:?}\nfluid {n0} -> {n1}, impeller angle {angle:.2} rad", w[0], w[1]);
+    assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
+    for (x, rpm) in w.iter().zip([400.0, 800.0]) {
+        assert!(x.q_suction > 0.0 && x.q_discharge > 0.0, "{rpm} rpm: flow must go from suction to discharge: {x:?}");
+        assert!(x.torque < 0.0, "{rpm} rpm: the fluid torque must oppose the rotation: {x:?}");
+        assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
+    }
+    let ratio = w[1].dp / w[0].dp;
+    // The affinity law says 4; at 400 rpm the flow has had under two revolutions to settle
+    // after the start-up, so the measured ratio is far larger (16 on 2026-12-15): only the rise
+    // itself is asserted.
+    assert!(ratio > 2.0, "head must rise with speed: ratio 800/400 rpm = {ratio:.2}");
+    assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
+}
