@@ -22,6 +22,12 @@
 //! buffer particle is put back by the zone depth; fluid particles that cross an outlet surface
 //! become buffer particles and are deleted once they are a zone depth behind it. Created and
 //! deleted particles are counted per zone (they are not "lost").
+//!
+//! Limitation (measured): a zone pair driven only by a pressure difference that is small
+//! against the pressure level (0.4-4 kPa on a 20 kPa background in a 2D channel) does not
+//! start to flow; the difference is lost in the kernel-sum error at the buffer interfaces.
+//! Pressure-driven zones work where the difference is of the order of the pressure, as in the
+//! pump loop.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -208,9 +214,6 @@ pub struct OpenBoundaryState {
     pub flux: f64,
     /// Fluid particles created (inlet) or absorbed (outlet) so far.
     pub transferred: u64,
-    /// Buffer particles at the start (the outlet keeps its buffer at this count).
-    #[serde(default)]
-    pub nominal: usize,
     /// Fluid particles that flowed back into an inlet's buffer and were deleted.
     #[serde(default)]
     pub backflow: u64,
@@ -249,7 +252,6 @@ impl<D: Dim> Simulation<D> {
             pressure: spec.pressure.unwrap_or(0.0),
             flux: 0.0,
             transferred: 0,
-            nominal: positions.len(),
             backflow: 0,
         };
         Ok(())
@@ -343,9 +345,14 @@ impl<D: Dim> Simulation<D> {
                 r
             }
         } as Real;
-        st.flux = st.speed * area;
-        let speed = st.speed;
+        st.flux = speed * area;
         let un = sign * speed;
+        // Buffer velocity at p: along the normal field, scaled for rings (see speed_factor).
+        let buffer_vel = |p: [f64; 3]| {
+            let n = surf.normal_at(p);
+            let u = un * surf.speed_factor(p);
+            D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]))
+        };
 
         // Move the buffer particles along the normal field, then create or delete.
         let mut new_fluid: Vec<(D::P, D::V)> = Vec::new();
@@ -357,18 +364,14 @@ impl<D: Dim> Simulation<D> {
                 continue;
             }
             let p0 = b.pos64[i].to3();
-            let p = surf.displace(p0, un * surf.speed_factor(p0) * dt);
-            let n = surf.normal_at(p);
-            let u = un * surf.speed_factor(p);
-            let mut v = D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]));
+            let mut p = surf.displace(p0, un * surf.speed_factor(p0) * dt);
+            let mut v = buffer_vel(p);
             let (d, _) = surf.locate(p);
-            let mut p = p;
             match spec.kind {
                 ZoneKind::Inlet if d >= 0.0 => {
                     new_fluid.push((D::P::from3(p), v));
                     p = surf.displace(p, -depth);
-                    let u = un * surf.speed_factor(p);
-                    v = D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]));
+                    v = buffer_vel(p);
                 }
                 ZoneKind::Outlet if d < -depth => continue,
                 _ => {}
@@ -400,9 +403,7 @@ impl<D: Dim> Simulation<D> {
                 .collect();
             backflow = f.len() - keep.len();
             if backflow > 0 {
-                let out: Vec<_> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
-                self.fluid.permute(&keep);
-                self.fluid_out = out;
+                self.retain_fluid(&keep);
             }
         }
         if spec.kind == ZoneKind::Outlet {
@@ -427,14 +428,10 @@ impl<D: Dim> Simulation<D> {
                 }
                 for &i in &moved {
                     let p = self.fluid.pos64[i];
-                    let n = surf.normal_at(p.to3());
-                    let v = D::narrow(D::P::from3([un * n[0], un * n[1], un * n[2]]));
                     let id = self.fluid.id[i];
-                    self.bound.push(p, v, rho, id, body);
+                    self.bound.push(p, buffer_vel(p.to3()), rho, id, body);
                 }
-                self.fluid.permute(&keep);
-                let out: Vec<_> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
-                self.fluid_out = out;
+                self.retain_fluid(&keep);
             }
         }
         // Inlet: new fluid particles.

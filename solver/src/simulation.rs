@@ -748,6 +748,14 @@ impl<D: Dim> Simulation<D> {
         }
     }
 
+    /// Keep only the fluid particles `keep` (ascending indices), with their interaction
+    /// outputs, so that `fluid_out[i]` still belongs to `fluid[i]`.
+    pub(crate) fn retain_fluid(&mut self, keep: &[u32]) {
+        let out: Vec<FluidOut<D>> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
+        self.fluid.permute(keep);
+        self.fluid_out = out;
+    }
+
     /// Remove fluid particles that left the domain (periodic axes excepted).
     fn remove_escaped(&mut self, events: &mut Vec<Event>) -> Result<()> {
         let (lo, hi) = self.setup.domain;
@@ -760,10 +768,7 @@ impl<D: Dim> Simulation<D> {
         let keep: Vec<u32> = (0..self.fluid.len() as u32).filter(|&i| inside(&self.fluid.pos64[i as usize])).collect();
         let count = self.fluid.len() - keep.len();
         let first_particle = self.fluid.id[first];
-        // Keep the interaction outputs aligned with the particles they belong to.
-        let out: Vec<FluidOut<D>> = keep.iter().map(|&i| self.fluid_out[i as usize]).collect();
-        self.fluid.permute(&keep);
-        self.fluid_out = out;
+        self.retain_fluid(&keep);
         self.clock.lost += count;
         events.push(Event::ParticlesLost { time: self.clock.time, step: self.clock.step, count, first_particle });
         let allowed = (self.setup.checks.max_lost_fraction * self.clock.initial_fluid as f64).floor() as usize;

@@ -57,18 +57,7 @@ fn run(scene: &Scene, t_end: f64) -> (f64, usize, usize, pumpsph_solver::Simulat
     let n0 = sim.fluid().len();
     let (mut q, mut tw) = (0.0, 0.0);
     while sim.time() < t_end {
-        let info = match sim.step() {
-            Ok(i) => i,
-            Err(e) => {
-                let f = sim.fluid();
-                for i in 0..f.len() {
-                    if f.rho[i] < 900.0 {
-                        eprintln!("low rho {} at {:?} vel {:?}", f.rho[i], f.pos64[i], f.vel[i]);
-                    }
-                }
-                panic!("step: {e:?}");
-            }
-        };
+        let info = sim.step().unwrap_or_else(|e| panic!("step: {e}"));
         if info.time > 0.5 * t_end {
             let s = pumpsph_solver::measure::section(&sim, &scene.sections[0]);
             q += s.flow_rate * info.dt;

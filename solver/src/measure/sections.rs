@@ -155,15 +155,13 @@ pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
                 let p = f.pos64[i].to3();
                 let d = [p[0] - s.center[0], p[1] - s.center[1], p[2] - s.center[2]];
                 let (dn, n, inside) = s.locate(d, D::D);
-                if dn.abs() <= half {
-                    if inside {
-                        let v = f.vel[i].to3();
-                        let vol = (c.mass / f.rho[i]) as f64;
-                        acc.0 += vol;
-                        acc.1 += vol * dot3([v[0] as f64, v[1] as f64, v[2] as f64], n);
-                        acc.2 += vol * c.pressure(f.rho[i]) as f64;
-                        acc.3 += 1;
-                    }
+                if dn.abs() <= half && inside {
+                    let v = f.vel[i].to3();
+                    let vol = (c.mass / f.rho[i]) as f64;
+                    acc.0 += vol;
+                    acc.1 += vol * dot3([v[0] as f64, v[1] as f64, v[2] as f64], n);
+                    acc.2 += vol * c.pressure(f.rho[i]) as f64;
+                    acc.3 += 1;
                 }
                 acc
             },

@@ -53,18 +53,17 @@ impl Scene {
     }
 
     fn part_nodes(&self, body: usize, part: usize, spec: &PartSpec, lat: &Lattice) -> Result<Vec<[i64; 3]>> {
+        let raster = |segs: &[crate::geometry::pump2d::Segment]| {
+            crate::geometry::lattice::segments_to_points(segs, [lat.origin[0], lat.origin[1]], lat.dp)
+        };
         Ok(match spec {
             PartSpec::TankWalls { lo, hi, layers, open } => tank_walls(lat, *lo, *hi, *layers, open),
             PartSpec::Solid { shapes, minus } => Region { shapes: shapes.clone(), minus: minus.clone() }.fill(lat),
             PartSpec::Shell { shapes, minus, layers } => {
                 Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)
             }
-            PartSpec::Impeller2d(im) => {
-                crate::geometry::lattice::segments_to_points(&im.segments(lat.dp), [lat.origin[0], lat.origin[1]], lat.dp)
-            }
-            PartSpec::Volute2d(v) => {
-                crate::geometry::lattice::segments_to_points(&v.segments(lat.dp), [lat.origin[0], lat.origin[1]], lat.dp)
-            }
+            PartSpec::Impeller2d(im) => raster(&im.segments(lat.dp)),
+            PartSpec::Volute2d(v) => raster(&v.segments(lat.dp)),
             PartSpec::Mesh { path, scale, rotate_deg, translate, layers, slice_point, slice_normal, slice_x } => {
                 use crate::geometry::lattice as gl;
                 use crate::geometry::mesh::TriMesh;
