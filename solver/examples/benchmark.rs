@@ -69,12 +69,16 @@ fn run() -> Result<(), String> {
     let bl = p1.boundary_loop - p0.boundary_loop;
     println!("phases     neighbour search {:.3} s ({:.0} %), interactions {:.3} s ({:.0} %, of which boundary loop {:.3} s), integration {:.3} s ({:.0} %)", ns, 100.0 * ns / wall, is, 100.0 * is / wall, bl, gs, 100.0 * gs / wall);
     println!("memory     {} bytes/particle of state", sim.bytes_per_particle());
+    // Same scene, steps and thread count give the same hash: an optimisation that claims
+    // to keep the physics must keep it.
+    println!("state hash {:016x}", sim.state_hash());
     println!(
-        "{{\"scene\":\"{}\",\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{}}}",
+        "{{\"scene\":\"{}\",\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{},\"state_hash\":\"{:016x}\"}}",
         scene.scene.name,
         nf + nb,
         sim.mean_neighbours(),
-        sim.bytes_per_particle()
+        sim.bytes_per_particle(),
+        sim.state_hash()
     );
     Ok(())
 }
