@@ -10,6 +10,7 @@
 use super::interaction::{LoopConfig, LoopDelta, LoopViscosity};
 use crate::kernels::Kernel;
 use crate::math::{Dim, Real, SymTensor, VectorOps};
+use crate::particles::ParticleSet;
 
 /// Pairs evaluated together.
 pub(crate) const LANES: usize = 8;
@@ -57,25 +58,59 @@ impl Block {
         }
     }
 
-    /// Append one neighbour.
+    /// Append the neighbours `s + hits[j]` of a particle at `pa` moving with `va`, found in a
+    /// row whose positions are shifted by `shift`: with `dr = pa - (x_b + shift)` and
+    /// `dv = va - v_b`, written range by range without per-entry capacity checks (a gather
+    /// one neighbour at a time was a quarter of the fluid loop).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn push<D: Dim>(&mut self, dr: D::V, dv: D::V, rho: Real, inv: Real, p: Real, tau: Option<&D::T>) {
-        let i = self.len;
-        self.ensure(i + 1);
-        for k in 0..D::D {
-            self.dr[k][i] = dr.get(k);
-            self.dv[k][i] = dv.get(k);
+    pub fn gather<D: Dim>(
+        &mut self,
+        hits: &[u32],
+        s: usize,
+        pa: D::V,
+        shift: D::V,
+        va: D::V,
+        set: &ParticleSet<D>,
+        inv: &[Real],
+        press: &[Real],
+        sps: bool,
+    ) {
+        let n = hits.len();
+        let (base, end) = (self.len, self.len + n);
+        self.ensure(end);
+        let pos = &set.pos[..];
+        let vel = &set.vel[..];
+        let rho = &set.rho[..];
+        let Block { dr, dv, rho: rho_o, inv: inv_o, p: p_o, tau, .. } = self;
+        let [dr0, dr1, dr2] = dr;
+        let [dv0, dv1, dv2] = dv;
+        let (dr0, dr1, dr2) = (&mut dr0[base..end], &mut dr1[base..end], &mut dr2[base..end]);
+        let (dv0, dv1, dv2) = (&mut dv0[base..end], &mut dv1[base..end], &mut dv2[base..end]);
+        let (rho_o, inv_o, p_o) = (&mut rho_o[base..end], &mut inv_o[base..end], &mut p_o[base..end]);
+        for j in 0..n {
+            let b = s + hits[j] as usize;
+            let d = (pa - (pos[b] + shift)).to3();
+            let u = (va - vel[b]).to3();
+            dr0[j] = d[0];
+            dr1[j] = d[1];
+            dr2[j] = d[2];
+            dv0[j] = u[0];
+            dv1[j] = u[1];
+            dv2[j] = u[2];
+            rho_o[j] = rho[b];
+            inv_o[j] = inv[b];
+            p_o[j] = press[b];
         }
-        self.rho[i] = rho;
-        self.inv[i] = inv;
-        self.p[i] = p;
-        if let Some(t) = tau {
-            for (k, c) in t.components().iter().enumerate() {
-                self.tau[k][i] = *c;
+        if sps {
+            for (k, t) in tau.iter_mut().enumerate().take(<D::T as SymTensor>::N) {
+                let t = &mut t[base..end];
+                for j in 0..n {
+                    t[j] = set.tau[s + hits[j] as usize].components()[k];
+                }
             }
         }
-        self.len = i + 1;
+        self.len = end;
     }
 
     /// Number of neighbours gathered.

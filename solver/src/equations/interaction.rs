@@ -13,7 +13,7 @@ use super::fluid_block::Block;
 use super::{artificial_viscosity, delta, laminar_lo_shao2002};
 use crate::kernels::Kernel;
 use crate::math::{Dim, Real, SymTensor, VectorOps};
-use crate::neighbours::{CellGrid, NeighbourRows};
+use crate::neighbours::{CellGrid, CellSpans, NeighbourRows};
 use crate::particles::ParticleSet;
 
 /// Viscosity as the loops see it.
@@ -173,6 +173,9 @@ pub(crate) struct Coords {
     pub c: [Vec<Real>; 3],
 }
 
+/// Candidates tested together.
+const GROUP: usize = 8;
+
 impl Coords {
     /// Rebuild from positions.
     pub fn fill<V: VectorOps<Real>>(&mut self, pos: &[V]) {
@@ -185,10 +188,33 @@ impl Coords {
 
 /// Indices (relative to `s`) of the particles `s..e` of `xyz` within the support of `q` (the
 /// particle's position minus the row's periodic shift), written to `buf`; returns how many.
-/// Distances are computed 8 at a time (vectorised), the compaction is branch-free.
+/// Distances are computed [`GROUP`] at a time (vectorised), the compaction is branch-free.
+/// (Masking the last partial group instead of the scalar tail was measured 3-5 % slower.)
+/// For each 8-bit hit mask: the positions of its set bits, in order (padded), and their count.
+static COMPACT: [([u8; GROUP], u8); 1 << GROUP] = compact_table();
+
+const fn compact_table() -> [([u8; GROUP], u8); 1 << GROUP] {
+    let mut t = [([0u8; GROUP], 0u8); 1 << GROUP];
+    let mut m = 0;
+    while m < (1 << GROUP) {
+        let mut n = 0;
+        let mut l = 0;
+        while l < GROUP {
+            if m & (1 << l) != 0 {
+                t[m].0[n] = l as u8;
+                n += 1;
+            }
+            l += 1;
+        }
+        t[m].1 = n as u8;
+        m += 1;
+    }
+    t
+}
+
 #[inline(always)]
 fn collect<const D3: bool>(q: [Real; 3], xyz: &Coords, s: usize, e: usize, support2: Real, buf: &mut Vec<u32>) -> usize {
-    const W: usize = 8;
+    const W: usize = GROUP;
     let len = e - s;
     if buf.len() < len + W {
         buf.resize(len + W, 0);
@@ -218,10 +244,18 @@ fn collect<const D3: bool>(q: [Real; 3], xyz: &Coords, s: usize, e: usize, suppo
                 r2[l] = dx * dx + dy * dy;
             }
         }
+        let mut mask = 0usize;
         for (l, r) in r2.iter().enumerate() {
-            buf[n] = (c + l) as u32;
-            n += (*r < support2 && *r > 1e-18) as usize;
+            mask |= ((*r < support2 && *r > 1e-18) as usize) << l;
         }
+        // Left-pack the hit lanes through a table: eight unconditional stores instead of a
+        // dependent store-and-count per lane.
+        let (lanes, count) = &COMPACT[mask];
+        let dst = &mut buf[n..n + W];
+        for l in 0..W {
+            dst[l] = c as u32 + lanes[l] as u32;
+        }
+        n += *count as usize;
         c += W;
     }
     for k in full..len {
@@ -245,22 +279,35 @@ fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, suppor
     }
 }
 
+/// Per-thread state of the fluid loop: the candidate rows of the current cell, those of the
+/// current particle, and the gather buffers.
+struct Scratch<D: Dim> {
+    cell: u32,
+    spans: Option<(CellSpans<D::V>, CellSpans<D::V>)>,
+    rows_f: NeighbourRows<D::V>,
+    rows_b: NeighbourRows<D::V>,
+    buf: Vec<u32>,
+    block: Block,
+}
+
 /// Run the fluid loop over all fluid particles.
 pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
     let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, xyz_b, ghost_vel, body_moving } = v;
     let support2 = kernel.support() * kernel.support();
     let nf = fluid.len();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<(NeighbourRows<D::V>, NeighbourRows<D::V>)>, Vec::<u32>::new(), Block::default()),
-        |cache, (a, o)| {
+        || Scratch::<D> { cell: u32::MAX, spans: None, rows_f: NeighbourRows::empty(), rows_b: NeighbourRows::empty(), buf: Vec::new(), block: Block::default() },
+        |scratch, (a, o)| {
             debug_assert!(a < nf);
             let cell = grid.fluid_cell[a];
-            if cache.0 != cell || cache.1.is_none() {
-                cache.0 = cell;
-                cache.1 = Some((grid.rows::<D>(cell, &grid.fluid_start), grid.rows::<D>(cell, &grid.bound_start)));
+            if scratch.cell != cell || scratch.spans.is_none() {
+                scratch.cell = cell;
+                scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start), grid.spans::<D>(cell, &grid.bound_start)));
             }
-            let (Some((rows_f, rows_b)), buf, block) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
+            let Scratch { spans: Some((spans_f, spans_b)), rows_f, rows_b, buf, block, .. } = scratch else { return };
             let pa = fluid.pos[a];
+            grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows_f);
+            grid.trim::<D>(spans_b, pa, &grid.bound_start, support2, rows_b);
             let va = fluid.vel[a];
             let rho_a = fluid.rho[a];
             let inv_a = inv_rho_f[a];
@@ -274,12 +321,7 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
                 let (s, e) = rows_f.ranges[r];
                 let shift = rows_f.shifts[r];
                 let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-                for &k in &buf[..n] {
-                    let b = s as usize + k as usize;
-                    let dr = pa - (fluid.pos[b] + shift);
-                    let tau = if cfg.sps { Some(&fluid.tau[b]) } else { None };
-                    block.push::<D>(dr, va - fluid.vel[b], fluid.rho[b], inv_rho_f[b], press_f[b], tau);
-                }
+                block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, cfg.sps);
             }
             acc.neighbours += block.len() as u32;
             let sums = block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
@@ -340,21 +382,22 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
     let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, ghost_vel, .. } = v;
     let support2 = kernel.support() * kernel.support();
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<NeighbourRows<D::V>>, Vec::<u32>::new()),
+        || (u32::MAX, None::<CellSpans<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
         |cache, (a, o)| {
             let cell = grid.bound_cell[a];
             if cache.0 != cell || cache.1.is_none() {
                 cache.0 = cell;
-                cache.1 = Some(grid.rows::<D>(cell, &grid.fluid_start));
+                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start));
             }
-            let (Some(rows), buf) = (cache.1.as_ref(), &mut cache.2) else { return };
+            let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
             let mut acc = BoundOut::<D>::default();
-            if rows.len == 0 {
+            if spans.is_empty() {
                 // No fluid anywhere near: this particle costs nothing.
                 *o = acc;
                 return;
             }
             let pa = bound.pos[a];
+            grid.trim::<D>(spans, pa, &grid.fluid_start, support2, rows);
             let va = bound.vel[a];
             let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
             let rho_a = bound.rho[a];

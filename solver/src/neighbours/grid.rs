@@ -47,6 +47,37 @@ pub struct NeighbourRows<V> {
     pub len: usize,
 }
 
+/// One row of candidate cells of a cell's neighbourhood, before trimming to a particle: the
+/// cells `dx0..=dx1` (offsets from the particle's cell) of the row at offsets `(dy, dz)`, the
+/// first of them at window-linear index `cell0`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Span {
+    cell0: u32,
+    dx0: i8,
+    dx1: i8,
+    dy: i8,
+    dz: i8,
+}
+
+/// The candidate rows of one cell, from which [`CellGrid::trim`] keeps, for one particle, only
+/// the cells that intersect its support sphere (84 of the 125 cells on average in 3D, 21 of
+/// 25 in 2D). Computed once per cell, trimmed once per particle.
+#[derive(Clone, Copy, Debug)]
+pub struct CellSpans<V> {
+    spans: [Span; MAX_RANGES],
+    shifts: [V; MAX_RANGES],
+    len: usize,
+    /// Lower corner of the cell (m).
+    origin: [f32; 3],
+}
+
+impl<V> CellSpans<V> {
+    /// No candidate rows at all (nothing of the set near this cell).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
 /// The cell grid of one step: window, cell starts of both particle sets.
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {
@@ -70,6 +101,13 @@ pub struct CellGrid {
     pub bound_start: Vec<u32>,
     /// Number of boundary particles inside the window (they come first after sorting).
     pub bound_active: usize,
+}
+
+impl<V: VectorOps<Real>> NeighbourRows<V> {
+    /// No ranges.
+    pub fn empty() -> Self {
+        NeighbourRows { ranges: [(0, 0); MAX_RANGES], shifts: [V::ZERO; MAX_RANGES], len: 0 }
+    }
 }
 
 impl CellGrid {
@@ -233,6 +271,88 @@ impl CellGrid {
         out
     }
 
+    /// The candidate rows of cell `c` in a set with cell starts `start`, for [`CellGrid::trim`].
+    /// Rows without any particle are left out.
+    pub fn spans<D: Dim>(&self, c: u32, start: &[u32]) -> CellSpans<D::V> {
+        let mut out = CellSpans { spans: [Span::default(); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0, origin: [0.0; 3] };
+        let cc = self.coords(c);
+        for k in 0..D::D {
+            out.origin[k] = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
+        }
+        let nz = if D::D == 3 { REACH } else { 0 };
+        for dz in -nz..=nz {
+            let Some((z, sz)) = self.wrap(2, cc[2] + dz) else { continue };
+            for dy in -REACH..=REACH {
+                let Some((y, sy)) = self.wrap(1, cc[1] + dy) else { continue };
+                let row = self.n[0] * (y as usize + self.n[1] * z as usize);
+                let mut shift3 = [0.0f32; 3];
+                shift3[1] = sy;
+                shift3[2] = sz;
+                let mut push = |cell0: usize, dx0: i64, dx1: i64, shift3: [f32; 3]| {
+                    if start[cell0] < start[cell0 + (dx1 - dx0) as usize + 1] {
+                        out.spans[out.len] = Span { cell0: cell0 as u32, dx0: dx0 as i8, dx1: dx1 as i8, dy: dy as i8, dz: dz as i8 };
+                        out.shifts[out.len] = D::V::from3(shift3);
+                        out.len += 1;
+                    }
+                };
+                if self.period[0] > 0.0 {
+                    // Each x cell separately: the seam may split the row.
+                    for dx in -REACH..=REACH {
+                        let Some((x, sx)) = self.wrap(0, cc[0] + dx) else { continue };
+                        shift3[0] = sx;
+                        push(row + x as usize, dx, dx, shift3);
+                    }
+                } else {
+                    let x0 = (cc[0] - REACH).max(0);
+                    let x1 = (cc[0] + REACH).min(self.n[0] as i64 - 1);
+                    push(row + x0 as usize, x0 - cc[0], x1 - cc[0], shift3);
+                }
+            }
+        }
+        out
+    }
+
+    /// The candidate ranges of a particle at `p` in the cell of `spans`: only cells whose
+    /// nearest point lies within the support (`support2` = (2h)^2, widened by 0.1 % so that
+    /// rounding never drops a cell that holds a neighbour). The ranges come in the same order,
+    /// and hold the same particles in the same order, as those of [`CellGrid::rows`] minus
+    /// the cells out of reach, so results do not change by a bit.
+    #[inline(always)]
+    pub fn trim<D: Dim>(&self, spans: &CellSpans<D::V>, p: D::V, start: &[u32], support2: Real, out: &mut NeighbourRows<D::V>) {
+        let lim = support2 * 1.001;
+        // Squared distance from p to the cells at offsets -2..=2 along each axis.
+        let mut d2 = [[0.0 as Real; 5]; 3];
+        for (k, dk) in d2.iter_mut().enumerate().take(D::D) {
+            let cs = self.cell_size[k] as Real;
+            let f = (p.get(k) - spans.origin[k]).clamp(0.0, cs);
+            let (below, above) = (f, cs - f);
+            *dk = [(below + cs).powi(2), below * below, 0.0, above * above, (above + cs).powi(2)];
+        }
+        out.len = 0;
+        for i in 0..spans.len {
+            let sp = spans.spans[i];
+            let r2 = d2[1][(sp.dy + 2) as usize] + d2[2][(sp.dz + 2) as usize];
+            if r2 >= lim {
+                continue;
+            }
+            let rem = lim - r2;
+            let lo = if d2[0][0] < rem { -2 } else if d2[0][1] < rem { -1 } else { 0 };
+            let hi = if d2[0][4] < rem { 2 } else if d2[0][3] < rem { 1 } else { 0 };
+            let (lo, hi) = (lo.max(sp.dx0), hi.min(sp.dx1));
+            if lo > hi {
+                continue;
+            }
+            let c0 = sp.cell0 as usize + (lo - sp.dx0) as usize;
+            let c1 = sp.cell0 as usize + (hi - sp.dx0) as usize + 1;
+            let (a, b) = (start[c0], start[c1]);
+            if a < b {
+                out.ranges[out.len] = (a, b);
+                out.shifts[out.len] = spans.shifts[i];
+                out.len += 1;
+            }
+        }
+    }
+
     /// Wrap a cell coordinate on axis `k`: the in-window coordinate and the shift (m) to add to
     /// the positions of particles found there, or None if outside a non-periodic window.
     #[inline(always)]
@@ -262,6 +382,35 @@ mod tests {
     fn lcg(seed: &mut u64) -> f32 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((*seed >> 33) as f64 / (1u64 << 31) as f64) as f32
+    }
+
+    /// The trimmed ranges of every particle hold exactly the neighbours of the untrimmed rows,
+    /// in the same order, and fewer candidates.
+    fn assert_trim_keeps_every_pair<D: Dim>(g: &CellGrid, sorted: &[D::V], support: f64) {
+        let s2 = (support * support) as Real;
+        let (mut full, mut trimmed) = (0usize, 0usize);
+        let mut rows_t = NeighbourRows::<D::V>::empty();
+        for (a, &pa) in sorted.iter().enumerate() {
+            let cell = g.fluid_cell[a];
+            let rows = g.rows::<D>(cell, &g.fluid_start);
+            g.trim::<D>(&g.spans::<D>(cell, &g.fluid_start), pa, &g.fluid_start, s2, &mut rows_t);
+            let hits = |rows: &NeighbourRows<D::V>, count: &mut usize| {
+                let mut v = Vec::new();
+                for r in 0..rows.len {
+                    let (s, e) = rows.ranges[r];
+                    *count += (e - s) as usize;
+                    for b in s..e {
+                        let d = pa - (sorted[b as usize] + rows.shifts[r]);
+                        if b as usize != a && d.length_squared() < s2 {
+                            v.push(b);
+                        }
+                    }
+                }
+                v
+            };
+            assert_eq!(hits(&rows, &mut full), hits(&rows_t, &mut trimmed), "particle {a}");
+        }
+        assert!(trimmed < full, "trimming removed no candidate ({trimmed} of {full})");
     }
 
     /// All pairs within the support found through the grid equal brute force, including pairs
@@ -312,6 +461,7 @@ mod tests {
             brute.sort();
             assert!(!brute.is_empty());
             assert_eq!(via_grid, brute, "periodic_x = {periodic_x}");
+            assert_trim_keeps_every_pair::<D2>(&g, &sorted, support);
         }
     }
 
@@ -362,5 +512,6 @@ mod tests {
         brute.sort();
         assert!(brute.len() > 1000);
         assert_eq!(via_grid, brute);
+        assert_trim_keeps_every_pair::<D3>(&g, &sorted, support);
     }
 }

@@ -3,4 +3,4 @@
 
 mod grid;
 
-pub use grid::{CellGrid, NeighbourRows, Periodicity};
+pub use grid::{CellGrid, CellSpans, NeighbourRows, Periodicity};
