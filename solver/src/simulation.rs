@@ -90,6 +90,8 @@ pub struct Simulation<D: Dim> {
     pub(crate) clock: Clock,
     grid: CellGrid,
     pub(crate) fluid_out: Vec<FluidOut<D>>,
+    /// Run the gather form of the fluid loop even where the symmetric one applies (tests).
+    pub(crate) force_gather: bool,
     /// Open-boundary zone states, indexed like `Setup::open_boundaries`.
     pub(crate) open: Vec<crate::open_boundary::OpenBoundaryState>,
     bound_out: Vec<BoundOut<D>>,
@@ -124,6 +126,7 @@ impl<D: Dim> Simulation<D> {
             clock: Clock::default(),
             grid: CellGrid::default(),
             fluid_out: Vec::new(),
+            force_gather: false,
             open: Vec::new(),
             bound_out: Vec::new(),
             press_f: Vec::new(),
@@ -454,7 +457,11 @@ impl<D: Dim> Simulation<D> {
             ghost_vel: &self.ghost_vel,
             body_moving,
         };
-        interaction::fluid_loop::<D, K>(cfg, k, views, &mut self.fluid_out);
+        if self.force_gather {
+            interaction::fluid_loop_gather::<D, K>(cfg, k, views, &mut self.fluid_out);
+        } else {
+            interaction::fluid_loop::<D, K>(cfg, k, views, &mut self.fluid_out);
+        }
         let tb = Instant::now();
         interaction::bound_loop::<D, K>(cfg, k, views, &mut self.bound_out);
         self.times.boundary_loop += tb.elapsed().as_secs_f64();
@@ -901,5 +908,127 @@ impl<D: Dim> Simulation<D> {
     /// Per-particle pressure of the fluid (Pa), in storage order.
     pub fn fluid_pressures(&self) -> Vec<Real> {
         self.fluid.rho.iter().map(|&r| self.consts.pressure(r)).collect()
+    }
+}
+
+#[cfg(test)]
+mod loop_tests {
+    use super::*;
+    use crate::math::{SymTensor, D2, D3};
+    use crate::params::{DensityDiffusion, Shifting, ShiftingMode, Viscosity};
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A jittered block of fluid with random velocities and densities on a boundary floor.
+    fn block<D: Dim>(viscosity: Viscosity, delta: DensityDiffusion) -> Simulation<D> {
+        let dp = 0.01;
+        let n = if D::D == 3 { [22usize, 18, 16] } else { [90, 70, 1] };
+        let mut setup = Setup::default();
+        setup.numerics.dp = dp;
+        setup.physics.viscosity = viscosity;
+        setup.physics.density_diffusion = delta;
+        setup.physics.shifting = Shifting { mode: ShiftingMode::Full, coefficient: 2.0, free_surface_threshold: None, free_surface_bulk: None };
+        setup.physics.speed_ref = 1.0;
+        setup.checks.penetration_fraction = 0.0;
+        setup.domain = ([-1.0; 3], [2.0; 3]);
+        let mut sim = Simulation::<D>::new(setup).expect("sim");
+        let mut seed = 5u64;
+        let mut fluid = Vec::new();
+        for i in 0..n[0] {
+            for j in 0..n[1] {
+                for k in 0..n[2] {
+                    let mut p = [(i as f64 + 0.5) * dp, (j as f64 + 0.5) * dp, if D::D == 3 { (k as f64 + 0.5) * dp } else { 0.0 }];
+                    for c in p.iter_mut().take(D::D) {
+                        *c += 0.2 * dp * (lcg(&mut seed) - 0.5);
+                    }
+                    fluid.push(p);
+                }
+            }
+        }
+        sim.add_fluid(&fluid, [0.0; 3]);
+        let floor = sim.add_body("floor", BodyMotionKind::Fixed, [0.0; 3], [0.0, 0.0, 1.0]).expect("body");
+        let up = D::D - 1;
+        let mut wall = Vec::new();
+        for i in 0..n[0] {
+            for k in 0..n[2] {
+                for l in 1..3 {
+                    let mut p = [(i as f64 + 0.5) * dp, 0.0, (k as f64 + 0.5) * dp];
+                    p[up] = -(l as f64) * dp;
+                    if D::D == 2 {
+                        p[2] = 0.0;
+                    }
+                    wall.push(p);
+                }
+            }
+        }
+        sim.add_boundary(floor, &wall).expect("wall");
+        for i in 0..sim.fluid.len() {
+            let mut v = [0.0f64; 3];
+            for c in v.iter_mut().take(D::D) {
+                *c = lcg(&mut seed) - 0.5;
+            }
+            sim.fluid.vel[i] = D::V::from3([v[0] as f32, v[1] as f32, v[2] as f32]);
+            sim.fluid.rho[i] = (1000.0 + 10.0 * (lcg(&mut seed) - 0.5)) as f32;
+        }
+        sim
+    }
+
+    /// The symmetric fluid loop (each pair once, shares scattered) gives what the gather loop
+    /// (each particle all its pairs) gives, for every output, to float rounding: same pairs,
+    /// equal and opposite forces, the other side's diffusion, shifting and strain terms.
+    fn symmetric_equals_gather<D: Dim>(viscosity: Viscosity, delta: DensityDiffusion) {
+        let mut sim = block::<D>(viscosity, delta);
+        assert!(sim.fluid.len() >= interaction::SYMMETRIC_MIN, "too small for the symmetric loop");
+        sim.force_gather = true;
+        sim.interact().expect("gather");
+        let gather = sim.fluid_out.clone();
+        sim.force_gather = false;
+        sim.interact().expect("symmetric");
+        let sym = &sim.fluid_out;
+        let scale = |f: &dyn Fn(&FluidOut<D>) -> f32| gather.iter().map(|o| f(o).abs()).fold(0.0f32, f32::max);
+        let fields: Vec<(&str, Box<dyn Fn(&FluidOut<D>) -> f32>)> = vec![
+            ("ace", Box::new(|o: &FluidOut<D>| o.ace.length_squared().sqrt())),
+            ("ar", Box::new(|o: &FluidOut<D>| o.ar)),
+            ("gradc", Box::new(|o: &FluidOut<D>| o.gradc.length_squared().sqrt())),
+            ("divr", Box::new(|o: &FluidOut<D>| o.divr)),
+            ("visc", Box::new(|o: &FluidOut<D>| o.visc)),
+            ("strain", Box::new(|o: &FluidOut<D>| o.strain.components().iter().map(|c| c.abs()).sum())),
+            ("min_bd2", Box::new(|o: &FluidOut<D>| o.min_bd2.min(1.0))),
+        ];
+        let mut compared = 0;
+        for (name, f) in &fields {
+            let s = scale(f.as_ref());
+            for (i, (g, y)) in gather.iter().zip(sym).enumerate() {
+                let d = match *name {
+                    "ace" => (g.ace - y.ace).length_squared().sqrt(),
+                    "gradc" => (g.gradc - y.gradc).length_squared().sqrt(),
+                    "strain" => g.strain.components().iter().zip(y.strain.components()).map(|(a, b)| (a - b).abs()).sum(),
+                    _ => (f(g) - f(y)).abs(),
+                };
+                assert!(d <= 2e-4 * s.max(1e-12), "{name} of particle {i}: gather {} symmetric {} (scale {s})", f(g), f(y));
+                compared += 1;
+            }
+        }
+        for (i, (g, y)) in gather.iter().zip(sym).enumerate() {
+            assert_eq!(g.neighbours, y.neighbours, "neighbours of particle {i}");
+            assert_eq!(g.nearest, y.nearest, "nearest boundary particle of {i}");
+        }
+        assert!(compared > 0);
+    }
+
+    #[test]
+    fn symmetric_loop_equals_gather_3d_laminar_sps_fourtakas_shifting() {
+        symmetric_equals_gather::<D3>(
+            Viscosity::Laminar { nu: 1e-3, sps: true, smagorinsky: 0.12, blin: 0.0066, no_slip: false },
+            DensityDiffusion::Fourtakas2019 { delta: 0.1 },
+        );
+    }
+
+    #[test]
+    fn symmetric_loop_equals_gather_2d_artificial_molteni_shifting() {
+        symmetric_equals_gather::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::Molteni2009 { delta: 0.1 });
     }
 }

@@ -7,7 +7,7 @@
 //! formulas as `pair_momentum`, without branches, so that LLVM emits packed SIMD (SSE2 by
 //! default, AVX2 with `-C target-cpu=native`), and still deterministic.
 
-use super::interaction::{LoopConfig, LoopDelta, LoopViscosity};
+use super::interaction::{FluidOut, LoopConfig, LoopDelta, LoopViscosity};
 use crate::kernels::Kernel;
 use crate::math::{Dim, Real, SymTensor, VectorOps};
 use crate::particles::ParticleSet;
@@ -24,6 +24,16 @@ pub(crate) struct Block {
     inv: Vec<Real>,
     p: Vec<Real>,
     tau: [Vec<Real>; 6],
+    /// Sorted index of each neighbour.
+    idx: Vec<u32>,
+    /// What each pair gives the neighbour `b` (symmetric evaluation only): acceleration
+    /// (SPS included), drho/dt, shifting sums, viscous dt term, strain rate.
+    b_ace: [Vec<Real>; 3],
+    b_ar: Vec<Real>,
+    b_gc: [Vec<Real>; 3],
+    b_divr: Vec<Real>,
+    b_visc: Vec<Real>,
+    b_strain: [Vec<Real>; 6],
     len: usize,
 }
 
@@ -52,9 +62,13 @@ impl Block {
             for v in self.dr.iter_mut().chain(self.dv.iter_mut()).chain(self.tau.iter_mut()) {
                 v.resize(m, 0.0);
             }
-            self.rho.resize(m, 0.0);
-            self.inv.resize(m, 0.0);
-            self.p.resize(m, 0.0);
+            for v in self.b_ace.iter_mut().chain(self.b_gc.iter_mut()).chain(self.b_strain.iter_mut()) {
+                v.resize(m, 0.0);
+            }
+            for v in [&mut self.rho, &mut self.inv, &mut self.p, &mut self.b_ar, &mut self.b_divr, &mut self.b_visc] {
+                v.resize(m, 0.0);
+            }
+            self.idx.resize(m, 0);
         }
     }
 
@@ -82,14 +96,16 @@ impl Block {
         let pos = &set.pos[..];
         let vel = &set.vel[..];
         let rho = &set.rho[..];
-        let Block { dr, dv, rho: rho_o, inv: inv_o, p: p_o, tau, .. } = self;
+        let Block { dr, dv, rho: rho_o, inv: inv_o, p: p_o, tau, idx, .. } = self;
         let [dr0, dr1, dr2] = dr;
         let [dv0, dv1, dv2] = dv;
         let (dr0, dr1, dr2) = (&mut dr0[base..end], &mut dr1[base..end], &mut dr2[base..end]);
         let (dv0, dv1, dv2) = (&mut dv0[base..end], &mut dv1[base..end], &mut dv2[base..end]);
         let (rho_o, inv_o, p_o) = (&mut rho_o[base..end], &mut inv_o[base..end], &mut p_o[base..end]);
+        let idx = &mut idx[base..end];
         for j in 0..n {
             let b = s + hits[j] as usize;
+            idx[j] = b as u32;
             let d = (pa - (pos[b] + shift)).to3();
             let u = (va - vel[b]).to3();
             dr0[j] = d[0];
@@ -131,15 +147,69 @@ impl Block {
         tau_a: &D::T,
     ) -> BlockSums {
         if cfg.hydro_taylor {
-            self.evaluate_with::<D, K, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+            self.evaluate_with::<D, K, true, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
         } else {
-            self.evaluate_with::<D, K, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+            self.evaluate_with::<D, K, false, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        }
+    }
+
+    /// Like [`Block::evaluate`], and also keep what each pair gives the neighbour (equal and
+    /// opposite force, its own continuity, diffusion, shifting and strain terms), for
+    /// [`Block::scatter`]: each pair is then evaluated once for both particles.
+    #[inline(always)]
+    pub fn evaluate_symmetric<D: Dim, K: Kernel>(
+        &mut self,
+        cfg: &LoopConfig<D::V>,
+        kernel: &K,
+        rho_a: Real,
+        inv_a: Real,
+        p_a: Real,
+        tau_a: &D::T,
+    ) -> BlockSums {
+        if cfg.hydro_taylor {
+            self.evaluate_with::<D, K, true, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        } else {
+            self.evaluate_with::<D, K, false, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        }
+    }
+
+    /// Add the neighbours' shares of the last [`Block::evaluate_symmetric`] to `out`, whose
+    /// first entry is the particle with sorted index `offset`.
+    #[inline(always)]
+    pub fn scatter<D: Dim>(&self, out: &mut [FluidOut<D>], offset: usize, shifting: bool, sps: bool) {
+        let n = self.len;
+        let idx = &self.idx[..n];
+        let (a0, a1, a2) = (&self.b_ace[0][..n], &self.b_ace[1][..n], &self.b_ace[2][..n]);
+        let (ar, visc) = (&self.b_ar[..n], &self.b_visc[..n]);
+        for j in 0..n {
+            let o = &mut out[idx[j] as usize - offset];
+            o.ace += D::V::from3([a0[j], a1[j], a2[j]]);
+            o.ar += ar[j];
+            o.visc = o.visc.max(visc[j]);
+            o.neighbours += 1;
+        }
+        if shifting {
+            let (g0, g1, g2, dv) = (&self.b_gc[0][..n], &self.b_gc[1][..n], &self.b_gc[2][..n], &self.b_divr[..n]);
+            for j in 0..n {
+                let o = &mut out[idx[j] as usize - offset];
+                o.gradc += D::V::from3([g0[j], g1[j], g2[j]]);
+                o.divr += dv[j];
+            }
+        }
+        if sps {
+            let nc = <D::T as SymTensor>::N;
+            for j in 0..n {
+                let o = &mut out[idx[j] as usize - offset];
+                for (k, c) in o.strain.components_mut().iter_mut().enumerate().take(nc) {
+                    *c += self.b_strain[k][j];
+                }
+            }
         }
     }
 
     /// `TAYLOR`: the Fourtakas hydrostatic term by its Taylor form (branch-free) or by `powf`.
     #[allow(clippy::too_many_arguments)]
-    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool>(
+    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool, const SYM: bool>(
         &mut self,
         cfg: &LoopConfig<D::V>,
         kernel: &K,
@@ -199,6 +269,7 @@ impl Block {
         let k_shift: Real = if cfg.shifting { 1.0 } else { 0.0 };
         let k_hyd = if fourtakas { cfg.rho0_over_b } else { 0.0 };
         let support4 = 4.0 * kernel.support();
+        let vol_a_shift = k_shift * m * inv_a;
         for c in (0..padded).step_by(LANES) {
             let mut x = [[0.0 as Real; LANES]; 3];
             let mut v = [[0.0 as Real; LANES]; 3];
@@ -213,6 +284,12 @@ impl Block {
             inv_b.copy_from_slice(&self.inv[c..c + LANES]);
             p_b.copy_from_slice(&self.p[c..c + LANES]);
             let mut fac = [0.0 as Real; LANES];
+            // The neighbours' shares, kept in registers and stored once per lane group, so
+            // that the lane loop stays vectorised.
+            let mut b_ace = [[0.0 as Real; LANES]; 3];
+            let mut b_gc = [[0.0 as Real; LANES]; 3];
+            let (mut b_ar, mut b_visc, mut b_divr) = ([0.0 as Real; LANES], [0.0 as Real; LANES], [0.0 as Real; LANES]);
+            let mut b_strain = [[0.0 as Real; LANES]; 6];
             for l in 0..LANES {
                 let (dx, dy, dz) = (x[0][l], x[1][l], if d3 { x[2][l] } else { 0.0 });
                 let (ux, uy, uz) = (v[0][l], v[1][l], if d3 { v[2][l] } else { 0.0 });
@@ -246,6 +323,24 @@ impl Block {
                 gc[1][l] += gy * vol_b;
                 gc[2][l] += gz * vol_b;
                 divr[l] -= rg * vol_b;
+                if SYM {
+                    // The same pair seen from b: r_ba = -r_ab, v_ba = -v_ab, grad_b W = -grad_a W.
+                    let hyd_b = if TAYLOR {
+                        -cfg.rho0 * xh * (cfg.inv_gamma - xh * (c2 - xh * c3))
+                    } else {
+                        super::delta::hydrostatic_drho(cfg.rho0, k_hyd, cfg.inv_gamma, -(g[0] * dx + g[1] * dy + g[2] * dz))
+                    };
+                    let drho_b = rho_b[l] - rho_a - hyd_b;
+                    b_ace[0][l] = -(gx * f + ux * lam);
+                    b_ace[1][l] = -(gy * f + uy * lam);
+                    b_ace[2][l] = -(gz * f + uz * lam);
+                    b_ar[l] = m * dvg + dcoef * drho_b * rg * inv_r2e * inv_a;
+                    b_visc[l] = (cfg.h * dvdr * inv_r2e).abs();
+                    b_gc[0][l] = -gx * vol_a_shift;
+                    b_gc[1][l] = -gy * vol_a_shift;
+                    b_gc[2][l] = -gz * vol_a_shift;
+                    b_divr[l] = -rg * vol_a_shift;
+                }
             }
             if cfg.sps {
                 let va = m * inv_a;
@@ -263,16 +358,59 @@ impl Block {
                         strain[3][l] -= vol_b * uy * gy;
                         strain[4][l] -= vol_b * 0.5 * (uy * gz + uz * gy);
                         strain[5][l] -= vol_b * uz * gz;
-                        sps[0][l] += va * (ta[0] * gx + ta[1] * gy + ta[2] * gz) + vol_b * (tb[0] * gx + tb[1] * gy + tb[2] * gz);
-                        sps[1][l] += va * (ta[1] * gx + ta[3] * gy + ta[4] * gz) + vol_b * (tb[1] * gx + tb[3] * gy + tb[4] * gz);
-                        sps[2][l] += va * (ta[2] * gx + ta[4] * gy + ta[5] * gz) + vol_b * (tb[2] * gx + tb[4] * gy + tb[5] * gz);
+                        let s0 = va * (ta[0] * gx + ta[1] * gy + ta[2] * gz) + vol_b * (tb[0] * gx + tb[1] * gy + tb[2] * gz);
+                        let s1 = va * (ta[1] * gx + ta[3] * gy + ta[4] * gz) + vol_b * (tb[1] * gx + tb[3] * gy + tb[4] * gz);
+                        let s2 = va * (ta[2] * gx + ta[4] * gy + ta[5] * gz) + vol_b * (tb[2] * gx + tb[4] * gy + tb[5] * gz);
+                        sps[0][l] += s0;
+                        sps[1][l] += s1;
+                        sps[2][l] += s2;
+                        if SYM {
+                            // Strain of b: the same products (both factors change sign), with V_a.
+                            b_strain[0][l] = -va * ux * gx;
+                            b_strain[1][l] = -va * 0.5 * (ux * gy + uy * gx);
+                            b_strain[2][l] = -va * 0.5 * (ux * gz + uz * gx);
+                            b_strain[3][l] = -va * uy * gy;
+                            b_strain[4][l] = -va * 0.5 * (uy * gz + uz * gy);
+                            b_strain[5][l] = -va * uz * gz;
+                            b_ace[0][l] -= s0;
+                            b_ace[1][l] -= s1;
+                            b_ace[2][l] -= s2;
+                        }
                     } else {
                         let tb = [self.tau[0][i], self.tau[1][i], self.tau[2][i]];
                         strain[0][l] -= vol_b * ux * gx;
                         strain[1][l] -= vol_b * 0.5 * (ux * gy + uy * gx);
                         strain[2][l] -= vol_b * uy * gy;
-                        sps[0][l] += va * (ta[0] * gx + ta[1] * gy) + vol_b * (tb[0] * gx + tb[1] * gy);
-                        sps[1][l] += va * (ta[1] * gx + ta[2] * gy) + vol_b * (tb[1] * gx + tb[2] * gy);
+                        let s0 = va * (ta[0] * gx + ta[1] * gy) + vol_b * (tb[0] * gx + tb[1] * gy);
+                        let s1 = va * (ta[1] * gx + ta[2] * gy) + vol_b * (tb[1] * gx + tb[2] * gy);
+                        sps[0][l] += s0;
+                        sps[1][l] += s1;
+                        if SYM {
+                            b_strain[0][l] = -va * ux * gx;
+                            b_strain[1][l] = -va * 0.5 * (ux * gy + uy * gx);
+                            b_strain[2][l] = -va * uy * gy;
+                            b_ace[0][l] -= s0;
+                            b_ace[1][l] -= s1;
+                        }
+                    }
+                }
+            }
+            if SYM {
+                let r = c..c + LANES;
+                for k in 0..3 {
+                    self.b_ace[k][r.clone()].copy_from_slice(&b_ace[k]);
+                }
+                self.b_ar[r.clone()].copy_from_slice(&b_ar);
+                self.b_visc[r.clone()].copy_from_slice(&b_visc);
+                if cfg.shifting {
+                    for k in 0..3 {
+                        self.b_gc[k][r.clone()].copy_from_slice(&b_gc[k]);
+                    }
+                    self.b_divr[r.clone()].copy_from_slice(&b_divr);
+                }
+                if cfg.sps {
+                    for k in 0..<D::T as SymTensor>::N {
+                        self.b_strain[k][r.clone()].copy_from_slice(&b_strain[k]);
                     }
                 }
             }

@@ -290,91 +290,197 @@ struct Scratch<D: Dim> {
     block: Block,
 }
 
+impl<D: Dim> Scratch<D> {
+    fn new() -> Self {
+        Scratch { cell: u32::MAX, spans: None, rows_f: NeighbourRows::empty(), rows_b: NeighbourRows::empty(), buf: Vec::new(), block: Block::default() }
+    }
+}
+
+/// Smallest fluid set for which the symmetric loop is used; below it, the gather loop (the
+/// two agree to rounding, see the tests).
+pub(crate) const SYMMETRIC_MIN: usize = 4096;
+
 /// Run the fluid loop over all fluid particles.
+///
+/// Each fluid-fluid pair is evaluated once, by the particle that comes first in sorted order,
+/// for both particles ("symmetric"). To stay parallel and deterministic without atomics, the
+/// sorted particles are cut into slabs of two cell layers along the slowest grid axis: the
+/// pairs of a slab reach at most into the next slab, so the even slabs run in parallel, then
+/// the odd ones, and every particle's sums are added in an order fixed by the slabs, not by the
+/// threads. When the slowest axis is periodic (pairs across its seam would reach back to the
+/// first slab) or the set is small, each particle gathers all its pairs itself instead.
 pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
-    let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, xyz_b, ghost_vel, body_moving } = v;
+    if v.grid.period[D::D - 1] > 0.0 || out.len() < SYMMETRIC_MIN {
+        fluid_loop_gather(cfg, kernel, v, out);
+    } else {
+        fluid_loop_symmetric(cfg, kernel, v, out);
+    }
+}
+
+/// The gather form: every particle evaluates all its pairs.
+pub(crate) fn fluid_loop_gather<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
+    out.par_iter_mut().enumerate().with_min_len(256).for_each_init(Scratch::<D>::new, |scratch, (a, o)| {
+        *o = FluidOut { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
+        particle::<D, K, false>(cfg, kernel, v, a, std::slice::from_mut(o), a, scratch);
+        o.ace += cfg.gravity;
+    });
+}
+
+/// The symmetric form (see [`fluid_loop`]).
+pub(crate) fn fluid_loop_symmetric<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
+    let grid = v.grid;
+    let layer_cells = if D::D == 3 { grid.n[0] * grid.n[1] } else { grid.n[0] };
+    let layers = grid.n[D::D - 1];
+    let start_of = |l: usize| grid.fluid_start[l.min(layers) * layer_cells] as usize;
+    out.par_iter_mut().with_min_len(4096).for_each(|o| *o = FluidOut { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() });
+    let slabs = layers.div_ceil(2);
+    for parity in 0..2 {
+        // Disjoint windows of `out`: a slab's own particles and the next slab, which its
+        // pairs reach into.
+        let mut windows: Vec<(usize, usize, &mut [FluidOut<D>])> = Vec::new();
+        let mut rest: &mut [FluidOut<D>] = &mut out[..];
+        let mut offset = 0;
+        for k in (parity..slabs).step_by(2) {
+            let (s, m, e) = (start_of(2 * k), start_of(2 * k + 2), start_of(2 * k + 4));
+            if s == m {
+                continue;
+            }
+            let (_, tail) = std::mem::take(&mut rest).split_at_mut(s - offset);
+            let (window, tail) = tail.split_at_mut(e - s);
+            windows.push((s, m, window));
+            rest = tail;
+            offset = e;
+        }
+        windows.par_iter_mut().with_max_len(1).for_each(|(s, m, window)| {
+            let mut scratch = Scratch::<D>::new();
+            for a in *s..*m {
+                particle::<D, K, true>(cfg, kernel, v, a, window, *s, &mut scratch);
+            }
+        });
+    }
+    out.par_iter_mut().with_min_len(4096).for_each(|o| o.ace += cfg.gravity);
+}
+
+/// The sums of fluid particle `a`, added into `out[a - offset]` (gravity excepted). `SYM`:
+/// only the pairs with neighbours after `a` in sorted order, whose shares are added into
+/// `out` too (all of them must lie inside it).
+#[inline(always)]
+fn particle<D: Dim, K: Kernel, const SYM: bool>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    v: Views<'_, D>,
+    a: usize,
+    out: &mut [FluidOut<D>],
+    offset: usize,
+    scratch: &mut Scratch<D>,
+) {
+    let Views { grid, fluid, press_f, inv_rho_f, xyz_f, .. } = v;
     let support2 = kernel.support() * kernel.support();
-    let nf = fluid.len();
-    out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || Scratch::<D> { cell: u32::MAX, spans: None, rows_f: NeighbourRows::empty(), rows_b: NeighbourRows::empty(), buf: Vec::new(), block: Block::default() },
-        |scratch, (a, o)| {
-            debug_assert!(a < nf);
-            let cell = grid.fluid_cell[a];
-            if scratch.cell != cell || scratch.spans.is_none() {
-                scratch.cell = cell;
-                scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start), grid.spans::<D>(cell, &grid.bound_start)));
+    let cell = grid.fluid_cell[a];
+    if scratch.cell != cell || scratch.spans.is_none() {
+        scratch.cell = cell;
+        scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start), grid.spans::<D>(cell, &grid.bound_start)));
+    }
+    let Scratch { spans: Some((spans_f, spans_b)), rows_f, rows_b, buf, block, .. } = scratch else { return };
+    let pa = fluid.pos[a];
+    grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows_f);
+    grid.trim::<D>(spans_b, pa, &grid.bound_start, support2, rows_b);
+    let va = fluid.vel[a];
+    let rho_a = fluid.rho[a];
+    let inv_a = inv_rho_f[a];
+    let p_a = press_f[a];
+    let tau_a = fluid.tau[a];
+    // Fluid neighbours: gathered, then evaluated LANES at a time.
+    block.clear();
+    for r in 0..rows_f.len {
+        let (mut s, e) = rows_f.ranges[r];
+        if SYM {
+            s = s.max(a as u32 + 1);
+            if s >= e {
+                continue;
             }
-            let Scratch { spans: Some((spans_f, spans_b)), rows_f, rows_b, buf, block, .. } = scratch else { return };
-            let pa = fluid.pos[a];
-            grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows_f);
-            grid.trim::<D>(spans_b, pa, &grid.bound_start, support2, rows_b);
-            let va = fluid.vel[a];
-            let rho_a = fluid.rho[a];
-            let inv_a = inv_rho_f[a];
-            let p_a = press_f[a];
-            let tau_a = fluid.tau[a];
-            let mut acc = FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
-            let mut sps_acc = D::V::ZERO;
-            // Fluid neighbours: gathered, then evaluated LANES at a time.
-            block.clear();
-            for r in 0..rows_f.len {
-                let (s, e) = rows_f.ranges[r];
-                let shift = rows_f.shifts[r];
-                let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-                block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, cfg.sps);
+        }
+        let shift = rows_f.shifts[r];
+        let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
+        block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, cfg.sps);
+    }
+    let sums = if SYM {
+        let sums = block.evaluate_symmetric::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
+        block.scatter::<D>(out, offset, cfg.shifting, cfg.sps);
+        sums
+    } else {
+        block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a)
+    };
+    let acc = &mut out[a - offset];
+    acc.neighbours += block.len() as u32;
+    acc.ace += D::V::from3(sums.ace);
+    acc.ar += sums.ar;
+    acc.gradc += D::V::from3(sums.gradc);
+    acc.divr += sums.divr;
+    acc.visc = acc.visc.max(sums.visc);
+    if cfg.sps {
+        for (c, x) in acc.strain.components_mut().iter_mut().zip(&sums.strain) {
+            *c += *x;
+        }
+        acc.ace += D::V::from3(sums.sps);
+    }
+    boundary_neighbours::<D, K>(cfg, kernel, v, pa, va, rho_a, inv_a, p_a, rows_b, buf, acc);
+}
+
+/// The boundary-particle pairs of a fluid particle at `pa`, added into `acc`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn boundary_neighbours<D: Dim, K: Kernel>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    v: Views<'_, D>,
+    pa: D::V,
+    va: D::V,
+    rho_a: Real,
+    inv_a: Real,
+    p_a: Real,
+    rows_b: &NeighbourRows<D::V>,
+    buf: &mut Vec<u32>,
+    acc: &mut FluidOut<D>,
+) {
+    let Views { bound, press_b, inv_rho_b, xyz_b, ghost_vel, body_moving, .. } = v;
+    let support2 = kernel.support() * kernel.support();
+    for r in 0..rows_b.len {
+        let (s, e) = rows_b.ranges[r];
+        let shift = rows_b.shifts[r];
+        let n = collect_d::<D>(pa, shift, xyz_b, s, e, support2, buf);
+        acc.neighbours += n as u32;
+        for &k in &buf[..n] {
+            let b = s as usize + k as usize;
+            let dr = pa - (bound.pos[b] + shift);
+            let r2 = dr.length_squared();
+            if cfg.track_nearest && r2 < acc.min_bd2 {
+                acc.min_bd2 = r2;
+                acc.nearest = b as u32;
             }
-            acc.neighbours += block.len() as u32;
-            let sums = block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
-            acc.ace += D::V::from3(sums.ace);
-            acc.ar += sums.ar;
-            acc.gradc += D::V::from3(sums.gradc);
-            acc.divr += sums.divr;
-            acc.visc = acc.visc.max(sums.visc);
-            if cfg.sps {
-                acc.strain.components_mut().copy_from_slice(&sums.strain[..<D::T as SymTensor>::N]);
-                sps_acc += D::V::from3(sums.sps);
+            let fac = kernel.grad_factor(r2.sqrt());
+            let grad = dr * fac;
+            let dv = va - bound.vel[b];
+            let dv_visc = if cfg.no_slip { va - ghost_vel[b] } else { dv };
+            let rho_b = bound.rho[b];
+            let inv_b = inv_rho_b[b];
+            let inv_r2e = pair_momentum::<D>(
+                cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
+            );
+            if let LoopDelta::Fourtakas(coef) = cfg.delta {
+                let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
             }
-            // Boundary neighbours.
-            for r in 0..rows_b.len {
-                let (s, e) = rows_b.ranges[r];
-                let shift = rows_b.shifts[r];
-                let n = collect_d::<D>(pa, shift, xyz_b, s, e, support2, buf);
-                acc.neighbours += n as u32;
-                for &k in &buf[..n] {
-                    let b = s as usize + k as usize;
-                    let dr = pa - (bound.pos[b] + shift);
-                    let r2 = dr.length_squared();
-                    if cfg.track_nearest && r2 < acc.min_bd2 {
-                        acc.min_bd2 = r2;
-                        acc.nearest = b as u32;
-                    }
-                    let fac = kernel.grad_factor(r2.sqrt());
-                    let grad = dr * fac;
-                    let dv = va - bound.vel[b];
-                    let dv_visc = if cfg.no_slip { va - ghost_vel[b] } else { dv };
-                    let rho_b = bound.rho[b];
-                    let inv_b = inv_rho_b[b];
-                    let inv_r2e = pair_momentum::<D>(
-                        cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_b[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
-                    );
-                    if let LoopDelta::Fourtakas(coef) = cfg.delta {
-                        let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                        acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
-                    }
-                    if cfg.shifting {
-                        let moving = body_moving.get(bound.body[b] as usize).copied().unwrap_or(false);
-                        if (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed) {
-                            let vol_b = cfg.mass * inv_b;
-                            acc.gradc += grad * vol_b;
-                            acc.divr -= dr.dot(grad) * vol_b;
-                        }
-                    }
+            if cfg.shifting {
+                let moving = body_moving.get(bound.body[b] as usize).copied().unwrap_or(false);
+                if (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed) {
+                    let vol_b = cfg.mass * inv_b;
+                    acc.gradc += grad * vol_b;
+                    acc.divr -= dr.dot(grad) * vol_b;
                 }
             }
-            acc.ace += sps_acc + cfg.gravity;
-            *o = acc;
-        },
-    );
+        }
+    }
 }
 
 /// Run the boundary loop over the active boundary particles (`out.len() == bound_active`).
