@@ -994,7 +994,6 @@ mod loop_tests {
             ("ar", Box::new(|o: &FluidOut<D>| o.ar)),
             ("gradc", Box::new(|o: &FluidOut<D>| o.gradc.length_squared().sqrt())),
             ("divr", Box::new(|o: &FluidOut<D>| o.divr)),
-            ("visc", Box::new(|o: &FluidOut<D>| o.visc)),
             ("strain", Box::new(|o: &FluidOut<D>| o.strain.components().iter().map(|c| c.abs()).sum())),
             ("min_bd2", Box::new(|o: &FluidOut<D>| o.min_bd2.min(1.0))),
         ];
@@ -1013,9 +1012,13 @@ mod loop_tests {
             }
         }
         for (i, (g, y)) in gather.iter().zip(sym).enumerate() {
-            assert_eq!(g.neighbours, y.neighbours, "neighbours of particle {i}");
             assert_eq!(g.nearest, y.nearest, "nearest boundary particle of {i}");
         }
+        // Kept with one particle of each pair: only the total and the maximum count.
+        let total = |v: &[FluidOut<D>]| v.iter().map(|o| o.neighbours as u64).sum::<u64>();
+        assert_eq!(total(&gather), total(sym), "total neighbour count");
+        let vmax = |v: &[FluidOut<D>]| v.iter().map(|o| o.visc).fold(0.0f32, f32::max);
+        assert_eq!(vmax(&gather), vmax(sym), "largest viscous dt term");
         assert!(compared > 0);
     }
 

@@ -27,12 +27,12 @@ pub(crate) struct Block {
     /// Sorted index of each neighbour.
     idx: Vec<u32>,
     /// What each pair gives the neighbour `b` (symmetric evaluation only): acceleration
-    /// (SPS included), drho/dt, shifting sums, viscous dt term, strain rate.
+    /// (SPS included), drho/dt, shifting sums, strain rate. (The viscous dt term and the
+    /// neighbour count stay with `a`: only their maximum and total are used.)
     b_ace: [Vec<Real>; 3],
     b_ar: Vec<Real>,
     b_gc: [Vec<Real>; 3],
     b_divr: Vec<Real>,
-    b_visc: Vec<Real>,
     b_strain: [Vec<Real>; 6],
     len: usize,
 }
@@ -65,7 +65,7 @@ impl Block {
             for v in self.b_ace.iter_mut().chain(self.b_gc.iter_mut()).chain(self.b_strain.iter_mut()) {
                 v.resize(m, 0.0);
             }
-            for v in [&mut self.rho, &mut self.inv, &mut self.p, &mut self.b_ar, &mut self.b_divr, &mut self.b_visc] {
+            for v in [&mut self.rho, &mut self.inv, &mut self.p, &mut self.b_ar, &mut self.b_divr] {
                 v.resize(m, 0.0);
             }
             self.idx.resize(m, 0);
@@ -180,13 +180,11 @@ impl Block {
         let n = self.len;
         let idx = &self.idx[..n];
         let (a0, a1, a2) = (&self.b_ace[0][..n], &self.b_ace[1][..n], &self.b_ace[2][..n]);
-        let (ar, visc) = (&self.b_ar[..n], &self.b_visc[..n]);
+        let ar = &self.b_ar[..n];
         for j in 0..n {
             let o = &mut out[idx[j] as usize - offset];
             o.ace += D::V::from3([a0[j], a1[j], a2[j]]);
             o.ar += ar[j];
-            o.visc = o.visc.max(visc[j]);
-            o.neighbours += 1;
         }
         if shifting {
             let (g0, g1, g2, dv) = (&self.b_gc[0][..n], &self.b_gc[1][..n], &self.b_gc[2][..n], &self.b_divr[..n]);
@@ -288,7 +286,7 @@ impl Block {
             // that the lane loop stays vectorised.
             let mut b_ace = [[0.0 as Real; LANES]; 3];
             let mut b_gc = [[0.0 as Real; LANES]; 3];
-            let (mut b_ar, mut b_visc, mut b_divr) = ([0.0 as Real; LANES], [0.0 as Real; LANES], [0.0 as Real; LANES]);
+            let (mut b_ar, mut b_divr) = ([0.0 as Real; LANES], [0.0 as Real; LANES]);
             let mut b_strain = [[0.0 as Real; LANES]; 6];
             for l in 0..LANES {
                 let (dx, dy, dz) = (x[0][l], x[1][l], if d3 { x[2][l] } else { 0.0 });
@@ -335,7 +333,6 @@ impl Block {
                     b_ace[1][l] = -(gy * f + uy * lam);
                     b_ace[2][l] = -(gz * f + uz * lam);
                     b_ar[l] = m * dvg + dcoef * drho_b * rg * inv_r2e * inv_a;
-                    b_visc[l] = (cfg.h * dvdr * inv_r2e).abs();
                     b_gc[0][l] = -gx * vol_a_shift;
                     b_gc[1][l] = -gy * vol_a_shift;
                     b_gc[2][l] = -gz * vol_a_shift;
@@ -401,7 +398,6 @@ impl Block {
                     self.b_ace[k][r.clone()].copy_from_slice(&b_ace[k]);
                 }
                 self.b_ar[r.clone()].copy_from_slice(&b_ar);
-                self.b_visc[r.clone()].copy_from_slice(&b_visc);
                 if cfg.shifting {
                     for k in 0..3 {
                         self.b_gc[k][r.clone()].copy_from_slice(&b_gc[k]);

@@ -97,7 +97,8 @@ pub(crate) struct FluidOut<D: Dim> {
     pub gradc: D::V,
     /// div r (-).
     pub divr: Real,
-    /// max_b |h v_ab.r_ab / (r^2 + eta^2)| (m/s).
+    /// max_b |h v_ab.r_ab / (r^2 + eta^2)| (m/s). Only its maximum over all particles is
+    /// meaningful: the symmetric loop keeps each fluid pair's value with one of the two.
     pub visc: Real,
     /// Strain rate S (1/s) for SPS.
     pub strain: D::T,
@@ -105,7 +106,8 @@ pub(crate) struct FluidOut<D: Dim> {
     pub min_bd2: Real,
     /// Index (sorted) of the nearest boundary particle.
     pub nearest: u32,
-    /// Number of neighbours within the support.
+    /// Number of neighbours within the support. Only the total is meaningful: the symmetric
+    /// loop counts each fluid pair twice for one of the two.
     pub neighbours: u32,
 }
 
@@ -304,13 +306,14 @@ pub(crate) const SYMMETRIC_MIN: usize = 4096;
 ///
 /// Each fluid-fluid pair is evaluated once, by the particle that comes first in sorted order,
 /// for both particles ("symmetric"). To stay parallel and deterministic without atomics, the
-/// sorted particles are cut into slabs of two cell layers along the slowest grid axis: the
+/// sorted particles are cut into slabs of two cell layers across the slowest grid axis (the
+/// non-periodic axis with the most cells, so that the slabs are many): the
 /// pairs of a slab reach at most into the next slab, so the even slabs run in parallel, then
 /// the odd ones, and every particle's sums are added in an order fixed by the slabs, not by the
 /// threads. When the slowest axis is periodic (pairs across its seam would reach back to the
 /// first slab) or the set is small, each particle gathers all its pairs itself instead.
 pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
-    if v.grid.period[D::D - 1] > 0.0 || out.len() < SYMMETRIC_MIN {
+    if v.grid.period[v.grid.slow_axis(D::D)] > 0.0 || out.len() < SYMMETRIC_MIN {
         fluid_loop_gather(cfg, kernel, v, out);
     } else {
         fluid_loop_symmetric(cfg, kernel, v, out);
@@ -329,8 +332,8 @@ pub(crate) fn fluid_loop_gather<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kerne
 /// The symmetric form (see [`fluid_loop`]).
 pub(crate) fn fluid_loop_symmetric<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
     let grid = v.grid;
-    let layer_cells = if D::D == 3 { grid.n[0] * grid.n[1] } else { grid.n[0] };
-    let layers = grid.n[D::D - 1];
+    let layer_cells = grid.layer_cells(D::D);
+    let layers = grid.n[grid.slow_axis(D::D)];
     let start_of = |l: usize| grid.fluid_start[l.min(layers) * layer_cells] as usize;
     out.par_iter_mut().with_min_len(4096).for_each(|o| *o = FluidOut { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() });
     let slabs = layers.div_ceil(2);
@@ -412,7 +415,8 @@ fn particle<D: Dim, K: Kernel, const SYM: bool>(
         block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a)
     };
     let acc = &mut out[a - offset];
-    acc.neighbours += block.len() as u32;
+    // Symmetric: the pair counts for both, and its viscous dt term is the same for both.
+    acc.neighbours += if SYM { 2 } else { 1 } * block.len() as u32;
     acc.ace += D::V::from3(sums.ace);
     acc.ar += sums.ar;
     acc.gradc += D::V::from3(sums.gradc);

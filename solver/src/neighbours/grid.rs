@@ -10,8 +10,10 @@
 //! * Cells are half the support (h) wide: a particle's neighbours lie in the 5^D cells around
 //!   its own, a volume of 125 h^3 in 3D against 216 h^3 for cells of 2h, so 40 % fewer
 //!   candidates are tested (the classic 2h cells of DualSPHysics are `CELL_DIVISION = 1`).
-//! * Cells are numbered `x + nx (y + ny z)`, so the cells `x-2..=x+2` of one (y, z) row are one
-//!   contiguous index range: 5 ranges per particle in 2D, 25 in 3D.
+//! * Cells are numbered `c0 + n0 (c1 + n1 c2)` over the grid axes (a permutation of x, y, z
+//!   with the slowest being the non-periodic axis with the most cells, see `CellGrid::axes`),
+//!   so the cells `c0-2..=c0+2` of one row are one contiguous index range: 5 ranges per
+//!   particle in 2D, 25 in 3D, trimmed per particle to the cells its support reaches.
 //! * A periodic axis spans its period exactly with `n = floor(L / cell)` cells (at least 5) of
 //!   size `L / n`; neighbours across the seam come with a position shift of +-L.
 
@@ -48,8 +50,9 @@ pub struct NeighbourRows<V> {
 }
 
 /// One row of candidate cells of a cell's neighbourhood, before trimming to a particle: the
-/// cells `dx0..=dx1` (offsets from the particle's cell) of the row at offsets `(dy, dz)`, the
-/// first of them at window-linear index `cell0`.
+/// cells `dx0..=dx1` (offsets from the particle's cell along the fastest grid axis) of the row
+/// at offsets `(dy, dz)` along grid axes 1 and 2, the first of them at window-linear index
+/// `cell0`.
 #[derive(Clone, Copy, Debug, Default)]
 struct Span {
     cell0: u32,
@@ -79,8 +82,13 @@ impl<V> CellSpans<V> {
 }
 
 /// The cell grid of one step: window, cell starts of both particle sets.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct CellGrid {
+    /// Physical axis of each grid axis, fastest-varying first: cells are numbered
+    /// `c[a0] + n[a0] (c[a1] + n[a1] c[a2])`. The slowest is the non-periodic axis with the most
+    /// cells, so that the slabs of the symmetric fluid loop are as many as possible (in 2D
+    /// `a2` is the unused third axis).
+    pub axes: [usize; 3],
     /// Cell edge per axis (m).
     pub cell_size: [f64; 3],
     /// Global lattice anchor per axis (m).
@@ -110,7 +118,35 @@ impl<V: VectorOps<Real>> NeighbourRows<V> {
     }
 }
 
+impl Default for CellGrid {
+    fn default() -> Self {
+        CellGrid {
+            axes: [0, 1, 2],
+            cell_size: [0.0; 3],
+            anchor: [0.0; 3],
+            lo: [0; 3],
+            n: [0; 3],
+            period: [0.0; 3],
+            fluid_cell: Vec::new(),
+            bound_cell: Vec::new(),
+            fluid_start: Vec::new(),
+            bound_start: Vec::new(),
+            bound_active: 0,
+        }
+    }
+}
+
 impl CellGrid {
+    /// The slowest-varying axis in dimension `dim` (physical index).
+    pub fn slow_axis(&self, dim: usize) -> usize {
+        self.axes[dim - 1]
+    }
+
+    /// Cells in one layer across the slowest axis.
+    pub fn layer_cells(&self, dim: usize) -> usize {
+        self.axes[..dim - 1].iter().map(|&k| self.n[k]).product()
+    }
+
     /// Total cells in the window.
     pub fn cells(&self) -> usize {
         self.n[0] * self.n[1] * self.n[2]
@@ -162,6 +198,17 @@ impl CellGrid {
                 }
             }
         }
+        // Slowest: the non-periodic axis with the most cells (the last axis on ties or when all
+        // are periodic); fastest: a non-periodic one if any (rows stay one range per row).
+        let mut order: Vec<usize> = (0..dim).collect();
+        let slow = *order.iter().rev().max_by_key(|&&k| (periodic.axes[k].is_none(), g.n[k])).unwrap_or(&(dim - 1));
+        order.retain(|&k| k != slow);
+        order.sort_by_key(|&k| periodic.axes[k].is_some());
+        order.push(slow);
+        if dim == 2 {
+            order.push(2);
+        }
+        g.axes = [order[0], order[1], order[2]];
         let cells = g.n[0] as u128 * g.n[1] as u128 * g.n[2] as u128;
         if cells > u32::MAX as u128 / 2 {
             return Err(SolverError::InvalidArgument(format!(
@@ -188,7 +235,8 @@ impl CellGrid {
                 c[k] = g;
             }
         }
-        Some((c[0] as usize + self.n[0] * (c[1] as usize + self.n[1] * c[2] as usize)) as u32)
+        let [a0, a1, a2] = self.axes;
+        Some((c[a0] as usize + self.n[a0] * (c[a1] as usize + self.n[a1] * c[a2] as usize)) as u32)
     }
 
     /// Counting sort of one particle set by cell. Returns the stable permutation, the cell of
@@ -224,50 +272,60 @@ impl CellGrid {
     /// Decompose a window-linear cell index.
     #[inline(always)]
     pub fn coords(&self, c: u32) -> [i64; 3] {
+        let [a0, a1, a2] = self.axes;
         let c = c as usize;
-        let x = c % self.n[0];
-        let yz = c / self.n[0];
-        [x as i64, (yz % self.n[1]) as i64, (yz / self.n[1]) as i64]
+        let rest = c / self.n[a0];
+        let mut out = [0i64; 3];
+        out[a0] = (c % self.n[a0]) as i64;
+        out[a1] = (rest % self.n[a1]) as i64;
+        out[a2] = (rest / self.n[a1]) as i64;
+        out
+    }
+
+    /// Visit the rows of cell `c`'s neighbourhood: for each offset `(d1, d2)` along grid axes
+    /// 1 and 2 (slowest outermost), the cells of the row along the fastest axis as
+    /// `(first cell, offset of the first cell along the fastest axis, cell count, d1, d2, shift)`:
+    /// one run of up to 5 cells, or one run per cell when the fastest axis is periodic (the
+    /// seam may split the row). Cells outside a non-periodic window are left out.
+    fn for_each_row<D: Dim>(&self, c: u32, mut f: impl FnMut(usize, i64, i64, i64, i64, [f32; 3])) {
+        let [a0, a1, a2] = self.axes;
+        let cc = self.coords(c);
+        let r2 = if a2 < D::D { REACH } else { 0 };
+        for d2 in -r2..=r2 {
+            let Some((g2, s2)) = self.wrap(a2, cc[a2] + d2) else { continue };
+            for d1 in -REACH..=REACH {
+                let Some((g1, s1)) = self.wrap(a1, cc[a1] + d1) else { continue };
+                let row = self.n[a0] * (g1 as usize + self.n[a1] * g2 as usize);
+                let mut shift3 = [0.0f32; 3];
+                shift3[a1] = s1;
+                shift3[a2] = s2;
+                if self.period[a0] > 0.0 {
+                    for d0 in -REACH..=REACH {
+                        let Some((g0, s0)) = self.wrap(a0, cc[a0] + d0) else { continue };
+                        let mut sh = shift3;
+                        sh[a0] = s0;
+                        f(row + g0 as usize, d0, 1, d1, d2, sh);
+                    }
+                } else {
+                    let x0 = (cc[a0] - REACH).max(0);
+                    let x1 = (cc[a0] + REACH).min(self.n[a0] as i64 - 1);
+                    f(row + x0 as usize, x0 - cc[a0], x1 - x0 + 1, d1, d2, shift3);
+                }
+            }
+        }
     }
 
     /// The neighbour-candidate rows of cell `c` in a set with cell starts `start`.
     pub fn rows<D: Dim>(&self, c: u32, start: &[u32]) -> NeighbourRows<D::V> {
-        let mut out = NeighbourRows { ranges: [(0, 0); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0 };
-        let cc = self.coords(c);
-        let nz = if D::D == 3 { REACH } else { 0 };
-        for dz in -nz..=nz {
-            let Some((z, sz)) = self.wrap(2, cc[2] + dz) else { continue };
-            for dy in -REACH..=REACH {
-                let Some((y, sy)) = self.wrap(1, cc[1] + dy) else { continue };
-                let row = self.n[0] * (y as usize + self.n[1] * z as usize);
-                let mut shift3 = [0.0f32; 3];
-                shift3[1] = sy;
-                shift3[2] = sz;
-                if self.period[0] > 0.0 {
-                    // Each x cell separately: the seam may split the row.
-                    for dx in -REACH..=REACH {
-                        let Some((x, sx)) = self.wrap(0, cc[0] + dx) else { continue };
-                        let cell = row + x as usize;
-                        let (a, b) = (start[cell], start[cell + 1]);
-                        if a < b {
-                            shift3[0] = sx;
-                            out.ranges[out.len] = (a, b);
-                            out.shifts[out.len] = D::V::from3(shift3);
-                            out.len += 1;
-                        }
-                    }
-                } else {
-                    let x0 = (cc[0] - REACH).max(0) as usize;
-                    let x1 = (cc[0] + REACH).min(self.n[0] as i64 - 1) as usize;
-                    let (a, b) = (start[row + x0], start[row + x1 + 1]);
-                    if a < b {
-                        out.ranges[out.len] = (a, b);
-                        out.shifts[out.len] = D::V::from3(shift3);
-                        out.len += 1;
-                    }
-                }
+        let mut out = NeighbourRows::empty();
+        self.for_each_row::<D>(c, |cell0, _, count, _, _, shift3| {
+            let (a, b) = (start[cell0], start[cell0 + count as usize]);
+            if a < b {
+                out.ranges[out.len] = (a, b);
+                out.shifts[out.len] = D::V::from3(shift3);
+                out.len += 1;
             }
-        }
+        });
         out
     }
 
@@ -279,36 +337,13 @@ impl CellGrid {
         for k in 0..D::D {
             out.origin[k] = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
         }
-        let nz = if D::D == 3 { REACH } else { 0 };
-        for dz in -nz..=nz {
-            let Some((z, sz)) = self.wrap(2, cc[2] + dz) else { continue };
-            for dy in -REACH..=REACH {
-                let Some((y, sy)) = self.wrap(1, cc[1] + dy) else { continue };
-                let row = self.n[0] * (y as usize + self.n[1] * z as usize);
-                let mut shift3 = [0.0f32; 3];
-                shift3[1] = sy;
-                shift3[2] = sz;
-                let mut push = |cell0: usize, dx0: i64, dx1: i64, shift3: [f32; 3]| {
-                    if start[cell0] < start[cell0 + (dx1 - dx0) as usize + 1] {
-                        out.spans[out.len] = Span { cell0: cell0 as u32, dx0: dx0 as i8, dx1: dx1 as i8, dy: dy as i8, dz: dz as i8 };
-                        out.shifts[out.len] = D::V::from3(shift3);
-                        out.len += 1;
-                    }
-                };
-                if self.period[0] > 0.0 {
-                    // Each x cell separately: the seam may split the row.
-                    for dx in -REACH..=REACH {
-                        let Some((x, sx)) = self.wrap(0, cc[0] + dx) else { continue };
-                        shift3[0] = sx;
-                        push(row + x as usize, dx, dx, shift3);
-                    }
-                } else {
-                    let x0 = (cc[0] - REACH).max(0);
-                    let x1 = (cc[0] + REACH).min(self.n[0] as i64 - 1);
-                    push(row + x0 as usize, x0 - cc[0], x1 - cc[0], shift3);
-                }
+        self.for_each_row::<D>(c, |cell0, d0, count, d1, d2, shift3| {
+            if start[cell0] < start[cell0 + count as usize] {
+                out.spans[out.len] = Span { cell0: cell0 as u32, dx0: d0 as i8, dx1: (d0 + count - 1) as i8, dy: d1 as i8, dz: d2 as i8 };
+                out.shifts[out.len] = D::V::from3(shift3);
+                out.len += 1;
             }
-        }
+        });
         out
     }
 
@@ -322,7 +357,11 @@ impl CellGrid {
         let lim = support2 * 1.001;
         // Squared distance from p to the cells at offsets -2..=2 along each axis.
         let mut d2 = [[0.0 as Real; 5]; 3];
-        for (k, dk) in d2.iter_mut().enumerate().take(D::D) {
+        for (i, dk) in d2.iter_mut().enumerate() {
+            let k = self.axes[i];
+            if k >= D::D {
+                continue;
+            }
             let cs = self.cell_size[k] as Real;
             let f = (p.get(k) - spans.origin[k]).clamp(0.0, cs);
             let (below, above) = (f, cs - f);
