@@ -1,19 +1,11 @@
 //! Pump performance from the solver's raw readings: gauge pressures, flow, torque, head,
 //! powers, efficiency and the Euler estimate, and the messages that carry them.
 //!
-//! Definitions (SI; `G` is the standard gravity 9.81 m/s^2 *by definition of head*, used even
-//! in a zero-gravity 2D plant, so that head stays the familiar "metres of water column"):
-//! - head `H = (p_d - p_s) / (rho0 G) + (V_d^2 - V_s^2) / (2 G) + (z_d - z_s)`, with `p` the
-//!   mean section pressures, `V` the mean normal velocities `Q / A`, and `z` the section
-//!   elevations (the scene's `elevation` when both sections give one, else the centres'
-//!   height along -gravity, 0 without gravity);
-//! - hydraulic power `P_h = rho0 G Q H` (Q: discharge flow);
-//! - shaft power `P_s = -T omega` (T: torque of the fluid on the impeller about the shaft
-//!   axis, negative when pumping, so P_s > 0 is power delivered to the fluid);
-//! - efficiency `P_h / P_s` (NaN when `P_s <= 0`);
-//! - Euler power `P_e = rho0 Q u2 c_u2` with `u2 = omega d2 / 2`, `c_m2 = Q / (pi d2 b)`,
-//!   `c_u2 = u2 - c_m2 / tan(beta2)` (no inlet swirl; Gulich, *Centrifugal Pumps*, eq. 3.2.x).
-//! In 2D, flow, torque and powers are per unit depth and are multiplied by `depth_2d`.
+//! The formulas (head, hydraulic and shaft power, efficiency, Euler power) are
+//! `pumpsph_solver::measure::pump`'s, shared with the pump study case. Here: gauge pressures
+//! (minus `gauge_reference_pa`), the section elevations (the scene's `elevation` when both
+//! sections give one, else the centres' height along -gravity, 0 without gravity), and in 2D
+//! flow, torque and powers per unit depth multiplied by `depth_2d`.
 
 use pumpsph_msgs::builtin_interfaces::Time;
 use pumpsph_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
@@ -23,13 +15,13 @@ use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
 use pumpsph_msgs::std_msgs::{Float64, Header};
 use pumpsph_msgs::encode;
+use pumpsph_solver::measure::pump::{EulerGeometry, PumpReading};
 use pumpsph_solver::measure::{Section, SectionValue};
 
 use crate::config::EulerConfig;
 use crate::topics::TopicKind;
 
-/// Standard gravity (m/s^2), the `g` in the definition of head.
-pub const G_HEAD: f64 = 9.81;
+pub use pumpsph_solver::measure::pump::G_HEAD;
 
 /// Static facts about the plant that the measurement needs.
 #[derive(Clone, Debug)]
@@ -141,42 +133,36 @@ fn shaft_frame(axis: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 impl PlantGeometry {
-    /// Derive the pump quantities from readings.
+    /// Derive the pump quantities from readings (definitions in `pumpsph_solver::measure::pump`).
     pub fn performance(&self, r: &Readings) -> Performance {
         let nan = f64::NAN;
         let p = |v: &Option<SectionValue>| v.map_or(nan, |v| v.pressure - self.gauge_reference);
         let q = |v: &Option<SectionValue>| v.map_or(nan, |v| v.flow_rate * self.depth);
         let vel = |v: &Option<SectionValue>| v.map_or(nan, |v| v.mean_velocity);
-        let p_s = p(&r.suction);
-        let p_d = p(&r.discharge);
-        let q_d = q(&r.discharge);
-        let (v_s, v_d) = (vel(&r.suction), vel(&r.discharge));
-        let head = (p_d - p_s) / (self.rho0 * G_HEAD) + (v_d * v_d - v_s * v_s) / (2.0 * G_HEAD) + self.dz;
         let torque = if self.shaft.is_some() { dot(r.torque, r.axis) * self.depth } else { nan };
-        let omega = r.rpm * 2.0 * std::f64::consts::PI / 60.0;
-        let hydraulic_power = self.rho0 * G_HEAD * q_d * head;
-        let shaft_power = -torque * omega;
-        let efficiency = if shaft_power > 0.0 { hydraulic_power / shaft_power } else { nan };
-        let euler_power = match self.euler {
-            Some(e) => {
-                let u2 = omega * e.d2 / 2.0;
-                let cm2 = q_d / (std::f64::consts::PI * e.d2 * e.b);
-                let cu2 = u2 - cm2 / e.beta2_deg.to_radians().tan();
-                self.rho0 * q_d * u2 * cu2
-            }
-            None => nan,
-        };
-        Performance {
-            p_suction: p_s,
-            p_discharge: p_d,
-            q_suction: q(&r.suction),
-            q_discharge: q_d,
+        let reading = PumpReading {
+            p_suction: p(&r.suction),
+            p_discharge: p(&r.discharge),
+            v_suction: vel(&r.suction),
+            v_discharge: vel(&r.discharge),
+            q_discharge: q(&r.discharge),
             torque,
-            head,
-            hydraulic_power,
-            shaft_power,
-            efficiency,
-            euler_power,
+            omega: r.rpm * 2.0 * std::f64::consts::PI / 60.0,
+            dz: self.dz,
+        };
+        let euler = self.euler.map(|e| EulerGeometry { d2: e.d2, b: e.b, beta2_deg: e.beta2_deg });
+        let pt = reading.point(self.rho0, euler.as_ref());
+        Performance {
+            p_suction: reading.p_suction,
+            p_discharge: reading.p_discharge,
+            q_suction: q(&r.suction),
+            q_discharge: reading.q_discharge,
+            torque,
+            head: pt.head,
+            hydraulic_power: pt.hydraulic_power,
+            shaft_power: pt.shaft_power,
+            efficiency: pt.efficiency,
+            euler_power: pt.euler_power,
         }
     }
 

@@ -1,6 +1,7 @@
 //! Measurements on a simulation: kernel-interpolated probes, flow sections, body loads.
 
 mod probes;
+pub mod pump;
 mod sections;
 
 pub use probes::{probe, ProbeValue};

@@ -8,6 +8,8 @@ use crate::analytic::dambreak::{load_surge_front_from_dir, SurgeFrontSource};
 use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, shift_time};
 use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
 use crate::analytic::yeh_petroff::YehPetroffSource;
+use crate::measure::pump::{mean_sd, EulerGeometry, PumpReading};
+use crate::measure::Section;
 use crate::scene::{DynSimulation, Scene};
 
 /// The validation case of a study, with its reference parameters.
@@ -62,6 +64,47 @@ pub enum Case {
         #[serde(default)]
         data_dir: Option<PathBuf>,
     },
+    /// A pump plant: flow, head, torque, powers and efficiency averaged over a settled window,
+    /// against a catalogue point (see `crate::measure::pump` for the definitions).
+    Pump {
+        /// Suction and discharge section names.
+        suction: String,
+        discharge: String,
+        /// The impeller body.
+        shaft: String,
+        /// Depth (m) that 2D flows, torques and powers are multiplied by (ignored in 3D).
+        #[serde(default = "default_depth")]
+        depth_2d: f64,
+        /// Averaging window `[t0, t1]` (s, simulated).
+        window: [f64; 2],
+        /// Elevation of the discharge flange above the suction flange (m).
+        #[serde(default)]
+        dz: f64,
+        /// Impeller outlet for the Euler estimate.
+        #[serde(default)]
+        euler: Option<EulerGeometry>,
+        /// The reference point.
+        #[serde(default)]
+        catalogue: Option<PumpCatalogue>,
+    },
+}
+
+fn default_depth() -> f64 {
+    1.0
+}
+
+/// A pump's catalogue (or measured) operating point.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PumpCatalogue {
+    /// Flow rate (m^3/h).
+    pub flow_m3h: f64,
+    /// Head (m).
+    pub head_m: f64,
+    /// Shaft power (kW).
+    pub shaft_power_kw: f64,
+    /// Efficiency (-, 0-1).
+    pub efficiency: f64,
 }
 
 fn default_data_dir() -> PathBuf {
@@ -78,6 +121,9 @@ pub struct Evaluator {
     probe: Option<[f64; 3]>,
     probe_pressure: Vec<f64>,
     p_scale: f64,
+    /// Pump case: the two sections and the readings inside the window.
+    pump_sections: Option<(Section, Section)>,
+    pump_window: Vec<PumpReading>,
     /// The metric the charts use as "the error" of this case.
     pub primary: &'static str,
 }
@@ -91,6 +137,14 @@ impl Evaluator {
             Case::StillWater { .. } => "pressure_error",
             Case::Dambreak2d { .. } => "front_mm_mean_rel",
             Case::YehPetroff { .. } => "force_n",
+            Case::Pump { .. } => "head_error",
+        };
+        let pump_sections = match case {
+            Case::Pump { suction, discharge, .. } => {
+                let find = |n: &str| scene.sections.iter().find(|s| s.name == n).cloned();
+                find(suction).zip(find(discharge))
+            }
+            _ => None,
         };
         let pending_times = match case {
             Case::Poiseuille { times, .. } | Case::Couette { times, .. } => {
@@ -110,8 +164,25 @@ impl Evaluator {
             probe: scene.probes.first().map(|p| p.point),
             probe_pressure: Vec::new(),
             p_scale: scene.physics.rho0 * scene.physics.speed_ref * scene.physics.speed_ref.max(if g > 0.0 { 0.0 } else { 1.0 }),
+            pump_sections,
+            pump_window: Vec::new(),
             primary,
         }
+    }
+
+    /// What the case needs but the scene lacks (a named section or body), if anything.
+    pub fn missing_inputs(&self, scene: &Scene) -> Option<String> {
+        if let Case::Pump { suction, discharge, shaft, .. } = &self.case {
+            for s in [suction, discharge] {
+                if !scene.sections.iter().any(|x| &x.name == s) {
+                    return Some(format!("the scene has no section named \"{s}\" (case.suction / case.discharge)"));
+                }
+            }
+            if !scene.bodies.iter().any(|b| &b.name == shaft) {
+                return Some(format!("the scene has no body named \"{shaft}\" (case.shaft)"));
+            }
+        }
+        None
     }
 
     fn profile_l2(&self, sim: &dyn DynSimulation) -> f64 {
@@ -167,6 +238,30 @@ impl Evaluator {
                 let snap = sim.fluid_snapshot();
                 let xf = snap.pos.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * self.dp;
                 self.series.push((t, [xf, 0.0, 0.0, 0.0]));
+            }
+            Case::Pump { shaft, depth_2d, window, dz, euler, .. } => {
+                let Some((ss, sd)) = &self.pump_sections else { return };
+                let depth = if sim.dim() == 2 { *depth_2d } else { 1.0 };
+                let (vs, vd) = (sim.section(ss), sim.section(sd));
+                let (torque, omega) = sim.body_id(shaft).map_or((f64::NAN, f64::NAN), |i| {
+                    let b = &sim.bodies()[i];
+                    (b.axial_torque() * depth, b.omega)
+                });
+                let r = PumpReading {
+                    p_suction: vs.pressure,
+                    p_discharge: vd.pressure,
+                    v_suction: vs.mean_velocity,
+                    v_discharge: vd.mean_velocity,
+                    q_discharge: vd.flow_rate * depth,
+                    torque,
+                    omega,
+                    dz: *dz,
+                };
+                let p = r.point(sim.setup().physics.rho0, euler.as_ref());
+                self.series.push((t, [r.q_discharge * 3600.0, p.head, torque, p.shaft_power]));
+                if t >= window[0] && t <= window[1] {
+                    self.pump_window.push(r);
+                }
             }
             Case::YehPetroff { body, .. } => {
                 let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
@@ -233,6 +328,42 @@ impl Evaluator {
                     }
                 }
             }
+            Case::Pump { euler, catalogue, .. } => {
+                let rho0 = sim.setup().physics.rho0;
+                let w = &self.pump_window;
+                let pts: Vec<_> = w.iter().map(|r| r.point(rho0, euler.as_ref())).collect();
+                let (q, q_sd) = mean_sd(w.iter().map(|r| r.q_discharge * 3600.0));
+                let (h, h_sd) = mean_sd(pts.iter().map(|p| p.head));
+                let (t, t_sd) = mean_sd(w.iter().map(|r| r.torque));
+                let (ps, ps_sd) = mean_sd(pts.iter().map(|p| p.shaft_power / 1000.0));
+                let (ph, _) = mean_sd(pts.iter().map(|p| p.hydraulic_power / 1000.0));
+                let (pe, _) = mean_sd(pts.iter().map(|p| p.euler_power / 1000.0));
+                // Efficiency of the means: the ratio of two fluctuating powers is not averaged.
+                let eta = if ps > 0.0 { ph / ps } else { f64::NAN };
+                out.extend([
+                    ("window_samples".into(), w.len() as f64),
+                    ("flow_m3h".into(), q),
+                    ("flow_sd_m3h".into(), q_sd),
+                    ("head_m".into(), h),
+                    ("head_sd_m".into(), h_sd),
+                    ("torque_nm".into(), t),
+                    ("torque_sd_nm".into(), t_sd),
+                    ("shaft_power_kw".into(), ps),
+                    ("shaft_power_sd_kw".into(), ps_sd),
+                    ("hydraulic_power_kw".into(), ph),
+                    ("efficiency".into(), eta),
+                    ("euler_power_kw".into(), pe),
+                ]);
+                if let Some(c) = catalogue {
+                    out.extend([
+                        ("flow_error".into(), (q - c.flow_m3h).abs() / c.flow_m3h),
+                        ("head_error".into(), (h - c.head_m).abs() / c.head_m),
+                        ("shaft_power_error".into(), (ps - c.shaft_power_kw).abs() / c.shaft_power_kw),
+                        ("euler_power_error".into(), (pe - c.shaft_power_kw).abs() / c.shaft_power_kw),
+                        ("efficiency_error_points".into(), (eta - c.efficiency).abs() * 100.0),
+                    ]);
+                }
+            }
             Case::YehPetroff { data_dir, .. } => {
                 let dir = data_dir.clone().unwrap_or_else(default_data_dir);
                 let force: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
@@ -265,8 +396,8 @@ impl Evaluator {
         out
     }
 
-    /// The sampled series (time, values) for plotting: dam-break front (m), or force (N) and
-    /// velocity (m/s).
+    /// The sampled series (time, values) for plotting: dam-break front (m); force (N) and
+    /// velocity (m/s); or pump flow (m^3/h), head (m), torque (N m) and shaft power (W).
     pub fn series(&self) -> &[(f64, [f64; 4])] {
         &self.series
     }

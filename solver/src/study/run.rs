@@ -109,6 +109,9 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     let mut sim = build(scene)?;
     let particles = sim.fluid_count() + sim.boundary_count();
     let mut eval = Evaluator::new(&spec.case, scene);
+    if let Some(missing) = eval.missing_inputs(scene) {
+        return Err(SolverError::InvalidArgument(format!("study case: {missing}")));
+    }
     let end = spec.study.end_time.unwrap_or(scene.run.end_time);
     let mut next_sample = 0.0;
     let t0 = Instant::now();
