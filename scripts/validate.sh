@@ -1,20 +1,30 @@
 #!/usr/bin/env bash
 # Regenerates the validation studies and their charts into docs/studies/ (long: not part of the
-# tests). Usage: scripts/validate.sh [quick|all]
+# tests). Usage: scripts/validate.sh [quick|pump|all]
 #   quick  laminar flows, 2D dam break, 2D stability map           (~15 min on 2 cores)
-#   all    + the Yeh & Petroff method study at three resolutions    (many hours on 2 cores)
+#   pump   the 2D pump's H-Q points and resolution study           (~1 h on 2 cores)
+#   all    quick + pump + the Yeh & Petroff method study            (many hours on 2 cores)
+# Each study's line in docs/studies/PROVENANCE.md says when, where and from which commit it
+# was produced.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-quick}
 out=docs/studies
 cargo build --release -p pumpsph-solver --example study
-studies="poiseuille_2d couette_2d dambreak_2d stability_2d"
-[ "$mode" = all ] && studies="$studies yeh_petroff_methods"
+case "$mode" in
+  quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
+  pump) studies="pump_2d_hq pump_2d_resolution" ;;
+  all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d pump_2d_hq pump_2d_resolution yeh_petroff_methods" ;;
+  *) echo "usage: $0 [quick|pump|all]" >&2; exit 2 ;;
+esac
+prov="$out/PROVENANCE.md"
+mkdir -p "$out"
+[ -f "$prov" ] || echo "# Provenance of the study outputs" > "$prov"
 for s in $studies; do
   echo "== $s"
   ./target/release/examples/study "launch_configs/studies/$s.toml" --out "$out"
+  line="- \`$s\`: generated $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), commit $(git rev-parse --short HEAD)$(git diff --quiet -- . ":(exclude)$out" || echo ' (with local changes)')"
+  grep -v "^- \`$s\`:" "$prov" > "$prov.tmp" || true
+  echo "$line" >> "$prov.tmp"
+  mv "$prov.tmp" "$prov"
 done
-{
-  echo "Generated $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)),"
-  echo "commit $(git rev-parse --short HEAD)$(git diff --quiet -- . ":(exclude)$out" || echo ' (with local changes)')."
-} > "$out/PROVENANCE.md"
