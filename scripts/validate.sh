@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Regenerates the validation studies and their charts into docs/studies/ (long: not part of the
-# tests). Usage: scripts/validate.sh [quick|pump|all]
+# tests). Usage: scripts/validate.sh [quick|pump|all|STUDY_NAME]
 #   quick  laminar flows, 2D dam break, 2D stability map           (~15 min on 2 cores)
 #   pump   the 2D pump's H-Q points and resolution study           (~1 h on 2 cores)
 #   all    quick + pump + the Yeh & Petroff method study            (many hours on 2 cores)
+#   NAME   one study, launch_configs/studies/NAME.toml
 # Each study's line in docs/studies/PROVENANCE.md says when, where and from which commit it
 # was produced.
 set -euo pipefail
@@ -15,7 +16,7 @@ case "$mode" in
   quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
   pump) studies="pump_2d_hq pump_2d_resolution" ;;
   all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d pump_2d_hq pump_2d_resolution yeh_petroff_methods" ;;
-  *) echo "usage: $0 [quick|pump|all]" >&2; exit 2 ;;
+  *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; else echo "usage: $0 [quick|pump|all|STUDY_NAME]" >&2; exit 2; fi ;;
 esac
 prov="$out/PROVENANCE.md"
 mkdir -p "$out"

@@ -47,3 +47,20 @@ fn every_scene_in_launch_configs_runs_a_step() {
         println!("{}: {} fluid + {} boundary particles, dt = {:.3e} s", f.display(), sim.fluid_count(), sim.boundary_count(), sim.dt());
     }
 }
+
+/// The 2D pump's flood fill stays inside the casing at every spacing of its resolution study:
+/// the fluid count follows the passage area (7 289 particles at 6 mm, scaling as 1/dp^2, within
+/// 15 %). At dp = 5 mm a wall lying midway between two lattice rows once rasterised to neither
+/// row and the flood filled the whole box (26 072 particles).
+#[test]
+fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
+    let path = common::config("pump/pump_2d.toml");
+    for dp in [0.007, 0.006, 0.005, 0.0045, 0.004] {
+        let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        scene.numerics.dp = dp;
+        let sim = build(&scene).unwrap_or_else(|e| panic!("dp {dp}: {e}"));
+        let expect = 7289.0 * (0.006 / dp) * (0.006 / dp);
+        let n = sim.fluid_count() as f64;
+        assert!((n - expect).abs() < 0.15 * expect, "dp {dp}: {n} fluid particles, expected about {expect:.0}");
+    }
+}

@@ -510,7 +510,10 @@ pub fn segments_to_points(segments: &[[[f64; 2]; 2]], origin2: [f64; 2], dp: f64
     if !valid_dp(dp) {
         return Vec::new();
     }
-    let r = 0.5 * dp;
+    // Half a spacing, widened by a hair: a wall lying exactly midway between two lattice rows
+    // (the 2D pump's discharge wall at dp = 5 mm) must give both rows, not neither (rounding
+    // put both just outside and the flood fill leaked through the gap).
+    let r = 0.5 * dp * (1.0 + 1e-6);
     let mut out = Vec::new();
     for &[a, b] in segments {
         if a.iter().chain(b.iter()).any(|c| !c.is_finite()) {
