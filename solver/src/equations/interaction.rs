@@ -188,10 +188,6 @@ impl Coords {
     }
 }
 
-/// Indices (relative to `s`) of the particles `s..e` of `xyz` within the support of `q` (the
-/// particle's position minus the row's periodic shift), written to `buf`; returns how many.
-/// Distances are computed [`GROUP`] at a time (vectorised), the compaction is branch-free.
-/// (Masking the last partial group instead of the scalar tail was measured 3-5 % slower.)
 /// For each 8-bit hit mask: the positions of its set bits, in order (padded), and their count.
 static COMPACT: [([u8; GROUP], u8); 1 << GROUP] = compact_table();
 
@@ -214,6 +210,10 @@ const fn compact_table() -> [([u8; GROUP], u8); 1 << GROUP] {
     t
 }
 
+/// Indices (relative to `s`) of the particles `s..e` of `xyz` within the support of `q` (the
+/// particle's position minus the row's periodic shift), written to `buf`; returns how many.
+/// Distances are computed [`GROUP`] at a time (vectorised), the compaction is branch-free.
+/// (Masking the last partial group instead of the scalar tail was measured 3-5 % slower.)
 #[inline(always)]
 fn collect<const D3: bool>(q: [Real; 3], xyz: &Coords, s: usize, e: usize, support2: Real, buf: &mut Vec<u32>) -> usize {
     const W: usize = GROUP;

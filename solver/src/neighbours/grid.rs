@@ -198,8 +198,9 @@ impl CellGrid {
                 }
             }
         }
-        // Slowest: the non-periodic axis with the most cells (the last axis on ties or when all
-        // are periodic); fastest: a non-periodic one if any (rows stay one range per row).
+        // Slowest: the axis with the most cells among the non-periodic ones (among all when
+        // every axis is periodic; the lowest-numbered on ties); fastest: a non-periodic one if
+        // any (rows stay one range per row).
         let mut order: Vec<usize> = (0..dim).collect();
         let slow = *order.iter().rev().max_by_key(|&&k| (periodic.axes[k].is_none(), g.n[k])).unwrap_or(&(dim - 1));
         order.retain(|&k| k != slow);
