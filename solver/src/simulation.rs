@@ -989,7 +989,8 @@ mod loop_tests {
         sim.interact().expect("symmetric");
         let sym = &sim.fluid_out;
         let scale = |f: &dyn Fn(&FluidOut<D>) -> f32| gather.iter().map(|o| f(o).abs()).fold(0.0f32, f32::max);
-        let fields: Vec<(&str, Box<dyn Fn(&FluidOut<D>) -> f32>)> = vec![
+        type Field<D> = (&'static str, Box<dyn Fn(&FluidOut<D>) -> f32>);
+        let fields: Vec<Field<D>> = vec![
             ("ace", Box::new(|o: &FluidOut<D>| o.ace.length_squared().sqrt())),
             ("ar", Box::new(|o: &FluidOut<D>| o.ar)),
             ("gradc", Box::new(|o: &FluidOut<D>| o.gradc.length_squared().sqrt())),

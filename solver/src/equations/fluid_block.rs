@@ -394,19 +394,19 @@ impl Block {
             }
             if SYM {
                 let r = c..c + LANES;
-                for k in 0..3 {
-                    self.b_ace[k][r.clone()].copy_from_slice(&b_ace[k]);
+                for (dst, src) in self.b_ace.iter_mut().zip(&b_ace) {
+                    dst[r.clone()].copy_from_slice(src);
                 }
                 self.b_ar[r.clone()].copy_from_slice(&b_ar);
                 if cfg.shifting {
-                    for k in 0..3 {
-                        self.b_gc[k][r.clone()].copy_from_slice(&b_gc[k]);
+                    for (dst, src) in self.b_gc.iter_mut().zip(&b_gc) {
+                        dst[r.clone()].copy_from_slice(src);
                     }
                     self.b_divr[r.clone()].copy_from_slice(&b_divr);
                 }
                 if cfg.sps {
-                    for k in 0..<D::T as SymTensor>::N {
-                        self.b_strain[k][r.clone()].copy_from_slice(&b_strain[k]);
+                    for (dst, src) in self.b_strain.iter_mut().zip(&b_strain).take(<D::T as SymTensor>::N) {
+                        dst[r.clone()].copy_from_slice(src);
                     }
                 }
             }

@@ -281,11 +281,14 @@ fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, suppor
     }
 }
 
+/// Candidate rows of a cell in the fluid and in the boundary set.
+type CellRows<V> = (CellSpans<V>, CellSpans<V>);
+
 /// Per-thread state of the fluid loop: the candidate rows of the current cell, those of the
 /// current particle, and the gather buffers.
 struct Scratch<D: Dim> {
     cell: u32,
-    spans: Option<(CellSpans<D::V>, CellSpans<D::V>)>,
+    spans: Option<CellRows<D::V>>,
     rows_f: NeighbourRows<D::V>,
     rows_b: NeighbourRows<D::V>,
     buf: Vec<u32>,
