@@ -134,10 +134,11 @@ impl Block {
         self.len
     }
 
-    /// Evaluate all gathered pairs for particle `a`.
+    /// Evaluate all gathered pairs for particle `a`. `SYM`: also keep what each pair gives
+    /// the neighbour (equal and opposite force, its own continuity, diffusion, shifting and
+    /// strain terms) for [`Block::scatter`], so that each pair is evaluated once for both.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub fn evaluate<D: Dim, K: Kernel>(
+    pub fn evaluate<D: Dim, K: Kernel, const SYM: bool>(
         &mut self,
         cfg: &LoopConfig<D::V>,
         kernel: &K,
@@ -147,33 +148,13 @@ impl Block {
         tau_a: &D::T,
     ) -> BlockSums {
         if cfg.hydro_taylor {
-            self.evaluate_with::<D, K, true, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+            self.evaluate_with::<D, K, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
         } else {
-            self.evaluate_with::<D, K, false, false>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+            self.evaluate_with::<D, K, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
         }
     }
 
-    /// Like [`Block::evaluate`], and also keep what each pair gives the neighbour (equal and
-    /// opposite force, its own continuity, diffusion, shifting and strain terms), for
-    /// [`Block::scatter`]: each pair is then evaluated once for both particles.
-    #[inline(always)]
-    pub fn evaluate_symmetric<D: Dim, K: Kernel>(
-        &mut self,
-        cfg: &LoopConfig<D::V>,
-        kernel: &K,
-        rho_a: Real,
-        inv_a: Real,
-        p_a: Real,
-        tau_a: &D::T,
-    ) -> BlockSums {
-        if cfg.hydro_taylor {
-            self.evaluate_with::<D, K, true, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
-        } else {
-            self.evaluate_with::<D, K, false, true>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
-        }
-    }
-
-    /// Add the neighbours' shares of the last [`Block::evaluate_symmetric`] to `out`, whose
+    /// Add the neighbours' shares of the last symmetric [`Block::evaluate`] to `out`, whose
     /// first entry is the particle with sorted index `offset`.
     #[inline(always)]
     pub fn scatter<D: Dim>(&self, out: &mut [FluidOut<D>], offset: usize, shifting: bool, sps: bool) {

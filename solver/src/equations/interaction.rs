@@ -410,13 +410,10 @@ fn particle<D: Dim, K: Kernel, const SYM: bool>(
         let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
         block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, cfg.sps);
     }
-    let sums = if SYM {
-        let sums = block.evaluate_symmetric::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
+    let sums = block.evaluate::<D, K, SYM>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
+    if SYM {
         block.scatter::<D>(out, offset, cfg.shifting, cfg.sps);
-        sums
-    } else {
-        block.evaluate::<D, K>(cfg, kernel, rho_a, inv_a, p_a, &tau_a)
-    };
+    }
     let acc = &mut out[a - offset];
     // Symmetric: the pair counts for both, and its viscous dt term is the same for both.
     acc.neighbours += if SYM { 2 } else { 1 } * block.len() as u32;
