@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use pumpsph_solver::measure::pump::EulerGeometry;
 
 use crate::error::{NodeError, Result};
 
@@ -63,7 +64,7 @@ pub struct PlantConfig {
     pub depth_2d: Option<f64>,
     /// Impeller data for the Euler power estimate; `None` publishes NaN.
     #[serde(default)]
-    pub euler: Option<EulerConfig>,
+    pub euler: Option<EulerGeometry>,
     /// Gauge reference (Pa) subtracted from the solver's pressure (which is 0 at the rest
     /// density) before publishing; default 0.
     #[serde(default)]
@@ -74,18 +75,6 @@ impl Default for PlantConfig {
     fn default() -> Self {
         Self { shaft: None, suction: None, discharge: None, depth_2d: None, euler: None, gauge_reference_pa: 0.0 }
     }
-}
-
-/// Impeller outlet geometry for Euler's turbomachine equation.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EulerConfig {
-    /// Outlet diameter d2 (m).
-    pub d2: f64,
-    /// Outlet width b2 (m).
-    pub b: f64,
-    /// Outlet blade angle beta2 from the tangential direction (degrees, 0 < beta2 < 180).
-    pub beta2_deg: f64,
 }
 
 /// What the watchdog does when no command arrives in time.

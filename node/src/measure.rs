@@ -18,7 +18,6 @@ use pumpsph_msgs::encode;
 use pumpsph_solver::measure::pump::{EulerGeometry, PumpReading};
 use pumpsph_solver::measure::{Section, SectionValue};
 
-use crate::config::EulerConfig;
 use crate::topics::TopicKind;
 
 pub use pumpsph_solver::measure::pump::G_HEAD;
@@ -41,7 +40,7 @@ pub struct PlantGeometry {
     /// Shaft body name.
     pub shaft: Option<String>,
     /// Euler data.
-    pub euler: Option<EulerConfig>,
+    pub euler: Option<EulerGeometry>,
 }
 
 impl PlantGeometry {
@@ -150,8 +149,7 @@ impl PlantGeometry {
             omega: r.rpm * 2.0 * std::f64::consts::PI / 60.0,
             dz: self.dz,
         };
-        let euler = self.euler.map(|e| EulerGeometry { d2: e.d2, b: e.b, beta2_deg: e.beta2_deg });
-        let pt = reading.point(self.rho0, euler.as_ref());
+        let pt = reading.point(self.rho0, self.euler.as_ref());
         Performance {
             p_suction: reading.p_suction,
             p_discharge: reading.p_discharge,
