@@ -147,10 +147,11 @@ impl Block {
         p_a: Real,
         tau_a: &D::T,
     ) -> BlockSums {
-        if cfg.hydro_taylor {
-            self.evaluate_with::<D, K, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
-        } else {
-            self.evaluate_with::<D, K, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a)
+        match (cfg.hydro_taylor, cfg.shifting) {
+            (true, false) => self.evaluate_with::<D, K, true, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
+            (true, true) => self.evaluate_with::<D, K, true, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
+            (false, false) => self.evaluate_with::<D, K, false, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
+            (false, true) => self.evaluate_with::<D, K, false, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
         }
     }
 
@@ -187,8 +188,10 @@ impl Block {
     }
 
     /// `TAYLOR`: the Fourtakas hydrostatic term by its Taylor form (branch-free) or by `powf`.
+    /// `SHIFT`: compute the shifting sums (a const flag, not a 0/1 factor: without shifting
+    /// they would be a sixth of the lane loop's arithmetic and registers for nothing).
     #[allow(clippy::too_many_arguments)]
-    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool, const SYM: bool>(
+    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SYM: bool>(
         &mut self,
         cfg: &LoopConfig<D::V>,
         kernel: &K,
@@ -245,10 +248,9 @@ impl Block {
         // Feature switches as 0/1 factors keep the lane loop free of branches.
         let k_lam = if laminar { mass_4nu } else { 0.0 };
         let k_av = if laminar { 0.0 } else { alpha_c0_h };
-        let k_shift: Real = if cfg.shifting { 1.0 } else { 0.0 };
         let k_hyd = if fourtakas { cfg.rho0_over_b } else { 0.0 };
         let support4 = 4.0 * kernel.support();
-        let vol_a_shift = k_shift * m * inv_a;
+        let vol_a = m * inv_a;
         for c in (0..padded).step_by(LANES) {
             let mut x = [[0.0 as Real; LANES]; 3];
             let mut v = [[0.0 as Real; LANES]; 3];
@@ -273,18 +275,24 @@ impl Block {
                 let (dx, dy, dz) = (x[0][l], x[1][l], if d3 { x[2][l] } else { 0.0 });
                 let (ux, uy, uz) = (v[0][l], v[1][l], if d3 { v[2][l] } else { 0.0 });
                 let r2 = dx * dx + dy * dy + dz * dz;
-                let f_w = kernel.grad_factor_branchless(r2.sqrt().min(support4));
+                let r = r2.sqrt().min(support4);
+                // One division for 1/(r^2 + eta^2), 1/(rho_a + rho_b) and (cubic spline) 1/r:
+                // vector division is the lane loop's slowest instruction.
+                let (den_r2e, den_sum) = (r2 + cfg.eta2, rho_a + rho_b[l]);
+                let den_r = if K::USES_INV_R { r } else { 1.0 };
+                let inv_all = 1.0 / (den_r2e * den_sum * den_r);
+                let inv_r2e_sum = inv_all * den_r; // 1 / ((r^2 + eta^2)(rho_a + rho_b))
+                let inv_r2e = inv_r2e_sum * den_sum;
+                let f_w = kernel.grad_factor_branchless(r, inv_all * den_r2e * den_sum);
                 fac[l] = f_w;
                 let (gx, gy, gz) = (dx * f_w, dy * f_w, dz * f_w);
                 let dvg = ux * gx + uy * gy + uz * gz;
                 let rg = dx * gx + dy * gy + dz * gz;
                 let dvdr = ux * dx + uy * dy + uz * dz;
-                let inv_r2e = 1.0 / (r2 + cfg.eta2);
-                let inv_sum = 1.0 / (rho_a + rho_b[l]);
                 let prs = m * (p_a + p_b[l]) * inv_a * inv_b[l];
-                let pi = 2.0 * m * k_av * (-dvdr.min(0.0)) * inv_r2e * inv_sum;
+                let pi = 2.0 * m * k_av * (-dvdr.min(0.0)) * inv_r2e_sum;
                 let f = -prs - pi;
-                let lam = k_lam * rg * inv_r2e * inv_sum;
+                let lam = k_lam * rg * inv_r2e_sum;
                 ace[0][l] += gx * f + ux * lam;
                 ace[1][l] += gy * f + uy * lam;
                 ace[2][l] += gz * f + uz * lam;
@@ -297,11 +305,13 @@ impl Block {
                 };
                 let drho = rho_a - rho_b[l] - hyd;
                 ar[l] += m * dvg + dcoef * drho * rg * inv_r2e * inv_b[l];
-                let vol_b = k_shift * m * inv_b[l];
-                gc[0][l] += gx * vol_b;
-                gc[1][l] += gy * vol_b;
-                gc[2][l] += gz * vol_b;
-                divr[l] -= rg * vol_b;
+                if SHIFT {
+                    let vol_b = m * inv_b[l];
+                    gc[0][l] += gx * vol_b;
+                    gc[1][l] += gy * vol_b;
+                    gc[2][l] += gz * vol_b;
+                    divr[l] -= rg * vol_b;
+                }
                 if SYM {
                     // The same pair seen from b: r_ba = -r_ab, v_ba = -v_ab, grad_b W = -grad_a W.
                     let hyd_b = if TAYLOR {
@@ -314,10 +324,12 @@ impl Block {
                     b_ace[1][l] = -(gy * f + uy * lam);
                     b_ace[2][l] = -(gz * f + uz * lam);
                     b_ar[l] = m * dvg + dcoef * drho_b * rg * inv_r2e * inv_a;
-                    b_gc[0][l] = -gx * vol_a_shift;
-                    b_gc[1][l] = -gy * vol_a_shift;
-                    b_gc[2][l] = -gz * vol_a_shift;
-                    b_divr[l] = -rg * vol_a_shift;
+                    if SHIFT {
+                        b_gc[0][l] = -gx * vol_a;
+                        b_gc[1][l] = -gy * vol_a;
+                        b_gc[2][l] = -gz * vol_a;
+                        b_divr[l] = -rg * vol_a;
+                    }
                 }
             }
             if cfg.sps {
@@ -379,7 +391,7 @@ impl Block {
                     dst[r.clone()].copy_from_slice(src);
                 }
                 self.b_ar[r.clone()].copy_from_slice(&b_ar);
-                if cfg.shifting {
+                if SHIFT {
                     for (dst, src) in self.b_gc.iter_mut().zip(&b_gc) {
                         dst[r.clone()].copy_from_slice(src);
                     }

@@ -56,13 +56,16 @@ impl Kernel for CubicSpline {
         }
     }
 
+    const USES_INV_R: bool = true;
+
     #[inline(always)]
-    fn grad_factor_branchless(&self, r: Real) -> Real {
+    fn grad_factor_branchless(&self, r: Real, inv_r: Real) -> Real {
         let q = r * self.inv_h;
         let c = self.a_d * self.inv_h * self.inv_h;
         let t = (2.0 - q).max(0.0);
         let inner = c * (-3.0 + 2.25 * q);
-        let outer = -0.75 * c * t * t / q;
+        // 1/q = h/r, with 1/r from the caller (no division here).
+        let outer = -0.75 * c * t * t * self.h * inv_r;
         if q < 1.0 {
             inner
         } else {

@@ -25,9 +25,13 @@ pub trait Kernel: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// `(dW/dr) / r` (1/m^(D+2)), so that `grad_a W_ab = grad_factor(r) * r_ab`.
     /// Finite as r -> 0 for both kernels here.
     fn grad_factor(&self, r: Real) -> Real;
+    /// Whether [`Kernel::grad_factor_branchless`] reads `inv_r` (the vectorised loop then
+    /// folds `1/r` into the one division it makes per pair).
+    const USES_INV_R: bool;
     /// The same value computed without branches (both polynomial pieces and a select), for the
-    /// vectorised loops. Requires `r > 0`.
-    fn grad_factor_branchless(&self, r: Real) -> Real;
+    /// vectorised loops. Requires `r > 0`; `inv_r` must be `1/r` if [`Kernel::USES_INV_R`],
+    /// and is ignored otherwise.
+    fn grad_factor_branchless(&self, r: Real, inv_r: Real) -> Real;
 }
 
 /// Kernel selection as written in scene files.
@@ -81,7 +85,7 @@ mod tests {
             let e = 2e-4f32;
             let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e) / r;
             let an = k.grad_factor(r);
-            assert!((k.grad_factor_branchless(r) - an).abs() <= 1e-5 * an.abs(), "branchless form differs at r={r}");
+            assert!((k.grad_factor_branchless(r, 1.0 / r) - an).abs() <= 1e-5 * an.abs(), "branchless form differs at r={r}");
             assert!((fd - an).abs() <= 3e-3 * an.abs().max(1.0), "{k:?} r={r}: fd {fd} an {an}");
             assert!(an < 0.0, "kernel must decrease");
         }

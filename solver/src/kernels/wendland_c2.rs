@@ -50,8 +50,10 @@ impl Kernel for WendlandC2 {
         }
     }
 
+    const USES_INV_R: bool = false;
+
     #[inline(always)]
-    fn grad_factor_branchless(&self, r: Real) -> Real {
+    fn grad_factor_branchless(&self, r: Real, _inv_r: Real) -> Real {
         let t = (1.0 - 0.5 * r * self.inv_h).max(0.0);
         -5.0 * self.a_d * self.inv_h * self.inv_h * t * t * t
     }
