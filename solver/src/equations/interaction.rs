@@ -8,6 +8,7 @@
 //! opposite to what it does to the fluid (up to rounding).
 
 use rayon::prelude::*;
+use wide::{f32x8, CmpGt, CmpLt};
 
 use super::fluid_block::Block;
 use super::{artificial_viscosity, delta, laminar_lo_shao2002};
@@ -221,52 +222,39 @@ fn collect<const D3: bool>(q: [Real; 3], xyz: &Coords, s: usize, e: usize, suppo
     if buf.len() < len + W {
         buf.resize(len + W, 0);
     }
+    let out = &mut buf[..len + W];
     let xs = &xyz.c[0][s..e];
     let ys = &xyz.c[1][s..e];
     let zs: &[Real] = if D3 { &xyz.c[2][s..e] } else { &[] };
     let mut n = 0usize;
     let full = len / W * W;
-    let mut c = 0;
-    while c < full {
-        let mut r2 = [0.0 as Real; W];
-        let mut x = [0.0 as Real; W];
-        let mut y = [0.0 as Real; W];
-        x.copy_from_slice(&xs[c..c + W]);
-        y.copy_from_slice(&ys[c..c + W]);
+    let (qx, qy, qz) = (f32x8::splat(q[0]), f32x8::splat(q[1]), f32x8::splat(q[2]));
+    let (lim, tiny) = (f32x8::splat(support2), f32x8::splat(1e-18));
+    for c in (0..full).step_by(W) {
+        // The hit mask as one integer: compare, and, movemask. (Written lane by lane, LLVM
+        // vectorised half the group and assembled the mask bit by bit: 3-5 % of the step.)
+        let load = |v: &[Real]| f32x8::from(<[Real; W]>::try_from(&v[c..c + W]).expect("W entries"));
+        let (dx, dy) = (qx - load(xs), qy - load(ys));
+        let mut r2 = dx * dx + dy * dy;
         if D3 {
-            let mut z = [0.0 as Real; W];
-            z.copy_from_slice(&zs[c..c + W]);
-            for l in 0..W {
-                let (dx, dy, dz) = (q[0] - x[l], q[1] - y[l], q[2] - z[l]);
-                r2[l] = dx * dx + dy * dy + dz * dz;
-            }
-        } else {
-            for l in 0..W {
-                let (dx, dy) = (q[0] - x[l], q[1] - y[l]);
-                r2[l] = dx * dx + dy * dy;
-            }
+            let dz = qz - load(zs);
+            r2 += dz * dz;
         }
-        let mut mask = 0usize;
-        for (l, r) in r2.iter().enumerate() {
-            mask |= ((*r < support2 && *r > 1e-18) as usize) << l;
-        }
-        // Left-pack the hit lanes through a table: eight unconditional stores instead of a
-        // dependent store-and-count per lane.
-        let (lanes, count) = &COMPACT[mask];
-        let dst = &mut buf[n..n + W];
-        for l in 0..W {
-            dst[l] = c as u32 + lanes[l] as u32;
-        }
+        let mask = (r2.cmp_lt(lim) & r2.cmp_gt(tiny)).move_mask() as u32;
+        // Left-pack the hit lanes through a table: one vector store instead of a dependent
+        // store-and-count per lane.
+        let (lanes, count) = &COMPACT[mask as usize];
+        let packed: [u32; W] = std::array::from_fn(|l| c as u32 + lanes[l] as u32);
+        out[n..n + W].copy_from_slice(&packed);
         n += *count as usize;
-        c += W;
     }
     for k in full..len {
         let dx = q[0] - xs[k];
         let dy = q[1] - ys[k];
         let dz = if D3 { q[2] - zs[k] } else { 0.0 };
         let r2 = dx * dx + dy * dy + dz * dz;
-        buf[n] = k as u32;
-        n += (r2 < support2 && r2 > 1e-18) as usize;
+        out[n] = k as u32;
+        n += ((r2 < support2) & (r2 > 1e-18)) as usize;
     }
     n
 }
@@ -385,7 +373,8 @@ fn particle<D: Dim, K: Kernel, const SYM: bool>(
     let cell = grid.fluid_cell[a];
     if scratch.cell != cell || scratch.spans.is_none() {
         scratch.cell = cell;
-        scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start), grid.spans::<D>(cell, &grid.bound_start)));
+        let after = if SYM { grid.fluid_start[cell as usize] } else { 0 };
+        scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start, after), grid.spans::<D>(cell, &grid.bound_start, 0)));
     }
     let Scratch { spans: Some((spans_f, spans_b)), rows_f, rows_b, buf, block, .. } = scratch else { return };
     let pa = fluid.pos[a];
@@ -497,7 +486,7 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
             let cell = grid.bound_cell[a];
             if cache.0 != cell || cache.1.is_none() {
                 cache.0 = cell;
-                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start));
+                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start, 0));
             }
             let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
             let mut acc = BoundOut::<D>::default();

@@ -331,15 +331,19 @@ impl CellGrid {
     }
 
     /// The candidate rows of cell `c` in a set with cell starts `start`, for [`CellGrid::trim`].
-    /// Rows without any particle are left out.
-    pub fn spans<D: Dim>(&self, c: u32, start: &[u32]) -> CellSpans<D::V> {
+    /// Rows without any particle are left out, and so are rows whose particles all have sorted
+    /// indices below `after` (0 keeps every row; the symmetric fluid loop passes the cell's
+    /// first particle, which drops the half of the rows that only hold pairs it evaluates from
+    /// the other side).
+    pub fn spans<D: Dim>(&self, c: u32, start: &[u32], after: u32) -> CellSpans<D::V> {
         let mut out = CellSpans { spans: [Span::default(); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0, origin: [0.0; 3] };
         let cc = self.coords(c);
         for k in 0..D::D {
             out.origin[k] = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
         }
         self.for_each_row::<D>(c, |cell0, d0, count, d1, d2, shift3| {
-            if start[cell0] < start[cell0 + count as usize] {
+            let end = start[cell0 + count as usize];
+            if start[cell0] < end && end > after {
                 out.spans[out.len] = Span { cell0: cell0 as u32, dx0: d0 as i8, dx1: (d0 + count - 1) as i8, dy: d1 as i8, dz: d2 as i8 };
                 out.shifts[out.len] = D::V::from3(shift3);
                 out.len += 1;
@@ -433,7 +437,7 @@ mod tests {
         for (a, &pa) in sorted.iter().enumerate() {
             let cell = g.fluid_cell[a];
             let rows = g.rows::<D>(cell, &g.fluid_start);
-            g.trim::<D>(&g.spans::<D>(cell, &g.fluid_start), pa, &g.fluid_start, s2, &mut rows_t);
+            g.trim::<D>(&g.spans::<D>(cell, &g.fluid_start, 0), pa, &g.fluid_start, s2, &mut rows_t);
             let hits = |rows: &NeighbourRows<D::V>, count: &mut usize| {
                 let mut v = Vec::new();
                 for r in 0..rows.len {
@@ -448,7 +452,13 @@ mod tests {
                 }
                 v
             };
-            assert_eq!(hits(&rows, &mut full), hits(&rows_t, &mut trimmed), "particle {a}");
+            let all = hits(&rows, &mut full);
+            assert_eq!(all, hits(&rows_t, &mut trimmed), "particle {a}");
+            // The symmetric loop's rows (those not wholly before the cell) hold every pair
+            // with a later particle.
+            g.trim::<D>(&g.spans::<D>(cell, &g.fluid_start, g.fluid_start[cell as usize]), pa, &g.fluid_start, s2, &mut rows_t);
+            let later = |v: Vec<u32>| v.into_iter().filter(|&b| b as usize > a).collect::<Vec<_>>();
+            assert_eq!(later(all), later(hits(&rows_t, &mut 0)), "particle {a}, later neighbours");
         }
         assert!(trimmed < full, "trimming removed no candidate ({trimmed} of {full})");
     }
