@@ -42,6 +42,10 @@ fn out_of_range_values_name_field_and_range() {
     assert!(e.contains("command.slew_rpm_per_s") && e.contains("(0,"), "{e}");
     let e = err(&format!("{}min_rpm = 300\n", BASE));
     assert!(e.contains("command.min_rpm"), "{e}");
+    for (euler, field) in [("d2 = 0.319, b = 0.0, beta2_deg = 22.0", "plant.euler.b"), ("d2 = 0.319, b = 0.019, beta2_deg = 200.0", "plant.euler.beta2_deg")] {
+        let e = err(&BASE.replace("shaft = \"wheel\"\n", &format!("shaft = \"wheel\"\neuler = {{ {euler} }}\n")));
+        assert!(e.contains(field) && e.contains("bad.toml"), "{euler}: {e}");
+    }
 }
 
 #[test]

@@ -424,12 +424,8 @@ impl NodeConfig {
         if let Some(d) = p.depth_2d {
             c.range("plant.depth_2d", d, 0.0, 1e3, true)?;
         }
-        if let Some(e) = p.euler {
-            c.range("plant.euler.d2", e.d2, 0.0, 1e3, true)?;
-            c.range("plant.euler.b", e.b, 0.0, 1e3, true)?;
-            if !(e.beta2_deg > 0.0 && e.beta2_deg < 180.0) {
-                return Err(c.err("plant.euler.beta2_deg", e.beta2_deg, "must be in (0, 180)"));
-            }
+        if let Some((field, v, allowed)) = p.euler.and_then(|e| e.violation()) {
+            return Err(c.err(&format!("plant.euler.{field}"), v, &allowed));
         }
         c.range("plant.gauge_reference_pa", p.gauge_reference_pa, -1e9, 1e9, false)?;
         let k = &self.command;

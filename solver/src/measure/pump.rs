@@ -32,6 +32,20 @@ pub struct EulerGeometry {
 }
 
 impl EulerGeometry {
+    /// The first field outside its allowed range, as (field, value, allowed): d2 and b in
+    /// (0, 1000] m, beta2 in (0, 180) degrees. Study and node files check it on load.
+    pub fn violation(&self) -> Option<(&'static str, f64, String)> {
+        for (field, v) in [("d2", self.d2), ("b", self.b)] {
+            if let Some(allowed) = crate::scene::range_violation(v, 0.0, 1e3, true) {
+                return Some((field, v, allowed));
+            }
+        }
+        if !(self.beta2_deg > 0.0 && self.beta2_deg < 180.0) {
+            return Some(("beta2_deg", self.beta2_deg, "must be in (0, 180)".into()));
+        }
+        None
+    }
+
     /// Euler shaft power (W) at discharge flow `q` (m^3/s) and shaft speed `omega` (rad/s).
     pub fn power(&self, rho0: f64, q: f64, omega: f64) -> f64 {
         let u2 = omega * self.d2 / 2.0;

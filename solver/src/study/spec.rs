@@ -144,6 +144,16 @@ impl StudySpec {
                 allowed: "every axis needs at least one value".into(),
             });
         }
+        if let Case::Pump { euler: Some(e), .. } = &s.case {
+            if let Some((field, v, allowed)) = e.violation() {
+                return Err(SolverError::SceneValue {
+                    file: path.display().to_string(),
+                    field: format!("case.euler.{field}"),
+                    value: v.to_string(),
+                    allowed,
+                });
+            }
+        }
         Ok(s)
     }
 
@@ -228,5 +238,24 @@ mod tests {
         let bad: toml::Table = toml::from_str("\"bodies.7.name\" = \"z\"").expect("toml");
         let e = apply_overrides(&mut t, &bad, "x.toml").expect_err("out of range");
         assert!(e.to_string().contains("bodies.7.name"), "{e}");
+    }
+
+    #[test]
+    fn pump_case_euler_geometry_is_range_checked() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-study-euler-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let text = |beta: f64| {
+            format!(
+                "[study]\nname = \"x\"\nscene = \"s.toml\"\n[case]\nkind = \"pump\"\nsuction = \"in\"\ndischarge = \"out\"\nshaft = \"imp\"\n\
+                 window = [0.1, 0.2]\neuler = {{ d2 = 0.319, b = 0.019, beta2_deg = {beta} }}\n[[axes]]\nname = \"a\"\nvalues = [{{ label = \"x\", set = {{}} }}]\n"
+            )
+        };
+        let path = dir.join("study.toml");
+        std::fs::write(&path, text(22.0)).expect("write");
+        StudySpec::load(&path).expect("a valid pump study loads");
+        std::fs::write(&path, text(190.0)).expect("write");
+        let e = StudySpec::load(&path).expect_err("beta2 of 190 degrees");
+        assert!(e.to_string().contains("case.euler.beta2_deg") && e.to_string().contains("190"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
