@@ -7,6 +7,8 @@
 
 use std::path::PathBuf;
 
+use pumpsph_solver::study::Progress;
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let mut study = None;
@@ -32,18 +34,31 @@ fn main() {
         std::process::exit(2);
     };
     let started = std::time::Instant::now();
-    let res = pumpsph_solver::study::run_study(&study, &out, |i, n, r| {
-        let m: Vec<String> = r.metrics.iter().map(|(k, v)| format!("{k}={v:.4}")).collect();
-        println!(
-            "[{i}/{n}] {:<40} {:>8} particles {:>7} steps {:>8.1} s  {} {}  {}",
-            r.labels.join(" / "),
-            r.particles,
-            r.steps,
-            r.wall_s,
-            r.outcome.class(),
-            r.outcome.detail(),
-            m.join(" ")
-        );
+    let res = pumpsph_solver::study::run_study(&study, &out, |p| match p {
+        Progress::Running { index, total, labels, tick } => {
+            let eta = tick.eta_s().map_or("-".to_string(), |s| format!("{:.0} min", s / 60.0));
+            eprintln!(
+                "[{index}/{total}] {:<40} t = {:.3} of {:.3} s, {} steps, {:.0} s wall, ETA {eta}",
+                labels.join(" / "),
+                tick.sim_time,
+                tick.end_time,
+                tick.steps,
+                tick.wall_s
+            );
+        }
+        Progress::Done { index, total, record: r } => {
+            let m: Vec<String> = r.metrics.iter().map(|(k, v)| format!("{k}={v:.4}")).collect();
+            println!(
+                "[{index}/{total}] {:<40} {:>8} particles {:>7} steps {:>8.1} s  {} {}  {}",
+                r.labels.join(" / "),
+                r.particles,
+                r.steps,
+                r.wall_s,
+                r.outcome.class(),
+                r.outcome.detail(),
+                m.join(" ")
+            );
+        }
     });
     match res {
         Ok(r) => println!("{} runs in {:.0} s; results in {}", r.len(), started.elapsed().as_secs_f64(), out.display()),

@@ -30,7 +30,7 @@ fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_solver::stu
         scene_path.parent().expect("dir"),
     )
     .expect("scene");
-    let r = run_variant(&spec, &scene, labels, dp).expect("run");
+    let r = run_variant(&spec, &scene, labels, dp, &mut |_| {}).expect("run");
     println!("{label}: {} ({}) {:?}", r.outcome.class(), r.outcome.detail(), r.metrics);
     r
 }

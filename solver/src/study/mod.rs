@@ -12,5 +12,5 @@ mod run;
 mod spec;
 
 pub use cases::{Case, Evaluator};
-pub use run::{classify, run_study, run_variant, Outcome, RunRecord};
+pub use run::{classify, run_study, run_variant, Outcome, Progress, RunRecord, Tick};
 pub use spec::{apply_overrides, AxisSpec, AxisValue, ClassifySpec, StudySpec};

@@ -104,8 +104,39 @@ pub fn classify(sim: &dyn DynSimulation, eval: &Evaluator, c: &ClassifySpec, max
     }
 }
 
+/// Where a running variant stands, reported about once a minute of wall time.
+#[derive(Clone, Copy, Debug)]
+pub struct Tick {
+    /// Simulated time reached and the end time (s).
+    pub sim_time: f64,
+    pub end_time: f64,
+    /// Steps taken and wall seconds spent so far.
+    pub steps: u64,
+    pub wall_s: f64,
+}
+
+impl Tick {
+    /// Wall seconds left at the mean pace so far (None before any simulated time).
+    pub fn eta_s(&self) -> Option<f64> {
+        (self.sim_time > 0.0).then(|| self.wall_s * (self.end_time - self.sim_time).max(0.0) / self.sim_time)
+    }
+}
+
+/// What [`run_study`] reports while it works.
+#[derive(Clone, Copy, Debug)]
+pub enum Progress<'a> {
+    /// Variant `index` of `total` (1-based) is running.
+    Running { index: usize, total: usize, labels: &'a [String], tick: Tick },
+    /// Variant `index` of `total` finished (completed, degraded or failed).
+    Done { index: usize, total: usize, record: &'a RunRecord },
+}
+
+/// Wall seconds between two [`Tick`]s.
+const TICK_EVERY_S: f64 = 60.0;
+
 /// Run one variant: build, step to the end (or failure, or the wall budget), evaluate.
-pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Option<f64>) -> Result<RunRecord> {
+/// `tick` is called about every minute of wall time.
+pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Option<f64>, tick: &mut dyn FnMut(Tick)) -> Result<RunRecord> {
     let mut sim = build(scene)?;
     let particles = sim.fluid_count() + sim.boundary_count();
     let mut eval = Evaluator::new(&spec.case, scene);
@@ -118,6 +149,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     let mut p_steps = 0.0f64;
     let mut outcome = None;
     let mut max_compression = 0.0f64;
+    let mut next_tick = TICK_EVERY_S;
     eval.sample(sim.as_ref());
     while sim.time() < end {
         let t = sim.time();
@@ -136,7 +168,12 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
             eval.sample(sim.as_ref());
             max_compression = max_compression.max(sim.density_deviation_quantile(0.99));
         }
-        if t0.elapsed().as_secs_f64() > spec.study.max_wall_s {
+        let wall = t0.elapsed().as_secs_f64();
+        if wall >= next_tick {
+            next_tick += TICK_EVERY_S;
+            tick(Tick { sim_time: sim.time(), end_time: end, steps: sim.step_count(), wall_s: wall });
+        }
+        if wall > spec.study.max_wall_s {
             outcome = Some(Outcome::Failed {
                 time: sim.time(),
                 step: sim.step_count(),
@@ -162,8 +199,8 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
 }
 
 /// Run every variant of a study file and write `<out>/<name>.csv`, `.md` and the charts.
-/// `progress` is called after each run.
-pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(usize, usize, &RunRecord)) -> Result<Vec<RunRecord>> {
+/// `progress` hears about each run while it runs (about once a minute) and when it ends.
+pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)) -> Result<Vec<RunRecord>> {
     let spec = StudySpec::load(path)?;
     let scene_path = spec.base_dir.join(&spec.study.scene);
     let text = std::fs::read_to_string(&scene_path).map_err(|e| SolverError::io(&scene_path, e))?;
@@ -178,7 +215,10 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(usize, usize,
         apply_overrides(&mut table, &set, &file)?;
         let body = toml::to_string(&table).map_err(|e| SolverError::InvalidArgument(e.to_string()))?;
         let scene = Scene::from_toml(&body, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
-        let rec = match run_variant(&spec, &scene, labels.clone(), dp) {
+        let index = i + 1;
+        let running = labels.clone();
+        let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &running, tick });
+        let rec = match run_variant(&spec, &scene, labels.clone(), dp, &mut tick) {
             Ok(r) => r,
             // A variant that cannot even be built (e.g. a gap narrower than the lattice) is a
             // failure of that setting, not of the study.
@@ -194,7 +234,7 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(usize, usize,
                 outcome: Outcome::Failed { time: 0.0, step: 0, reason: e.to_string() },
             },
         };
-        progress(i + 1, total, &rec);
+        progress(Progress::Done { index, total, record: &rec });
         records.push(rec);
     }
     std::fs::create_dir_all(out).map_err(|e| SolverError::io(out, e))?;
@@ -270,4 +310,17 @@ fn write_markdown(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) ->
         writeln!(w, "| {} |", row.join(" | "))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eta_follows_the_mean_pace() {
+        let t = Tick { sim_time: 0.5, end_time: 2.0, steps: 100, wall_s: 100.0 };
+        assert_eq!(t.eta_s(), Some(300.0));
+        assert_eq!(Tick { sim_time: 0.0, ..t }.eta_s(), None);
+        assert_eq!(Tick { sim_time: 2.5, ..t }.eta_s(), Some(0.0));
+    }
 }
