@@ -196,20 +196,20 @@ mod tests {
         assert!(matches!(g.validate(f64::INFINITY), Err(Rejection::NotFinite(_))));
         assert!(matches!(g.validate(-5.0), Err(Rejection::Negative(_))));
         assert!(matches!(g.validate(1e9), Err(Rejection::Implausible { .. })));
-        let a = g.validate(350.0).unwrap();
+        let a = g.validate(350.0).expect("valid");
         assert_eq!(a.target, 200.0);
         assert!(a.clamped());
-        assert!(!g.validate(100.0).unwrap().clamped());
+        assert!(!g.validate(100.0).expect("valid").clamped());
     }
 
     #[test]
     fn slew_limit_bounds_the_speed_change_per_step() {
         let mut g = Governor::new(cfg(), vec![]);
-        g.command(200.0, 0.0).unwrap();
+        g.command(200.0, 0.0).expect("accepted");
         let (rpm, _) = g.advance(0.1, 0.1);
         assert!((rpm - 10.0).abs() < 1e-12);
         for k in 2..=30 {
-            g.command(200.0, k as f64 * 0.1).unwrap();
+            g.command(200.0, k as f64 * 0.1).expect("accepted");
             g.advance(k as f64 * 0.1, 0.1);
         }
         assert!((g.applied() - 200.0).abs() < 1e-9);
@@ -223,7 +223,7 @@ mod tests {
         }
         assert_eq!(g.source(), Source::Scripted);
         assert!((g.applied() - 50.0).abs() < 1e-9);
-        g.command(20.0, 1.0).unwrap();
+        g.command(20.0, 1.0).expect("accepted");
         assert_eq!(g.source(), Source::External);
         assert_eq!(g.target(), 20.0);
     }
@@ -231,7 +231,7 @@ mod tests {
     #[test]
     fn watchdog_ramps_down_after_silence() {
         let mut g = Governor::new(cfg(), vec![]);
-        g.command(100.0, 0.0).unwrap();
+        g.command(100.0, 0.0).expect("accepted");
         let mut fired = None;
         for k in 1..=200 {
             let (_, e) = g.advance(k as f64 * 0.01, 0.01);

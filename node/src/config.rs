@@ -269,7 +269,7 @@ impl Ros2Config {
 }
 
 /// `[zenoh]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ZenohConfig {
     /// Enable the Zenoh transport; default false.
@@ -287,12 +287,6 @@ pub struct ZenohConfig {
     /// Prefix put before every key (like zenoh-bridge-ros2dds's namespace); default none.
     #[serde(default)]
     pub key_prefix: String,
-}
-
-impl Default for ZenohConfig {
-    fn default() -> Self {
-        Self { enabled: false, listen: Vec::new(), connect: Vec::new(), multicast_scouting: false, key_prefix: String::new() }
-    }
 }
 
 /// Chunk compression of the recording.
@@ -548,7 +542,7 @@ mod tests {
 
     #[test]
     fn minimal_config_gets_documented_defaults() {
-        let c = NodeConfig::from_toml(MIN, Path::new("/x/node.toml")).unwrap();
+        let c = NodeConfig::from_toml(MIN, Path::new("/x/node.toml")).expect("minimal config");
         assert_eq!(c.scene_path(), PathBuf::from("/x/s.toml"));
         assert_eq!(c.run.mode, RunMode::Free);
         assert_eq!(c.run.publish_period, 0.01);
@@ -559,7 +553,7 @@ mod tests {
 
     #[test]
     fn unknown_field_is_a_syntax_error_naming_the_file() {
-        let e = NodeConfig::from_toml(&format!("{MIN}bogus = 1\n"), Path::new("n.toml")).unwrap_err();
+        let e = NodeConfig::from_toml(&format!("{MIN}bogus = 1\n"), Path::new("n.toml")).expect_err("rejected");
         let s = e.to_string();
         assert!(s.contains("n.toml") && s.contains("bogus"), "{s}");
     }
@@ -567,10 +561,10 @@ mod tests {
     #[test]
     fn out_of_range_values_name_field_and_range() {
         let text = MIN.replace("slew_rpm_per_s = 50", "slew_rpm_per_s = -1");
-        let e = NodeConfig::from_toml(&text, Path::new("n.toml")).unwrap_err();
+        let e = NodeConfig::from_toml(&text, Path::new("n.toml")).expect_err("rejected");
         assert!(e.to_string().contains("command.slew_rpm_per_s"), "{e}");
         let text = format!("{MIN}[run]\nmode = \"lockstep\"\ncontrol_period = 0\n");
-        let e = NodeConfig::from_toml(&text, Path::new("n.toml")).unwrap_err();
+        let e = NodeConfig::from_toml(&text, Path::new("n.toml")).expect_err("rejected");
         assert!(e.to_string().contains("run.control_period") && e.to_string().contains("(0,"), "{e}");
     }
 }

@@ -212,8 +212,11 @@ impl PlantGeometry {
     }
 }
 
+/// One diagnostic status: level, message, and key-value pairs.
+pub type DiagnosticEntry = (u8, String, Vec<(String, String)>);
+
 /// A diagnostics message with one status per `(level, message)`.
-pub fn diagnostics(time: f64, node: &str, entries: &[(u8, String, Vec<(String, String)>)]) -> DiagnosticArray {
+pub fn diagnostics(time: f64, node: &str, entries: &[DiagnosticEntry]) -> DiagnosticArray {
     DiagnosticArray {
         header: Header { stamp: Time::from_secs_f64(time), frame_id: String::new() },
         status: entries

@@ -184,7 +184,7 @@ struct Plant {
     events: tokio::sync::mpsc::Sender<PlantEvent>,
     stop: Arc<AtomicBool>,
     /// Pending diagnostics for the next sample: (level, message, values).
-    pending: Vec<(u8, String, Vec<(String, String)>)>,
+    pending: Vec<crate::measure::DiagnosticEntry>,
     /// Health of the next sample.
     health: (u8, String),
     input_closed: bool,

@@ -45,6 +45,7 @@ pub async fn replay(
     zenoh: Option<&ZenohConfig>,
     wait_for_subscriber: Option<Duration>,
 ) -> Result<ReplayReport> {
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must be rejected too
     if !(rate > 0.0) {
         return Err(NodeError::ConfigValue { file: "command line".into(), field: "--rate".into(), value: rate.to_string(), allowed: "must be > 0".into() });
     }

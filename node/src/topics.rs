@@ -35,7 +35,7 @@ impl TopicType {
         let full = T::TYPE_NAME;
         let mut parts = full.split('/');
         let package = parts.next().unwrap_or(full);
-        let name = parts.last().unwrap_or(full);
+        let name = parts.next_back().unwrap_or(full);
         Self { package, name, full_name: full, schema_text: T::schema_text }
     }
 }

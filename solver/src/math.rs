@@ -247,6 +247,24 @@ pub fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Deterministic parallel reduction over `0..n`: fixed chunks of `CHUNK` indices are folded in
+/// parallel, then the chunk results are combined sequentially in index order, so a floating-point
+/// sum is bit-for-bit the same whatever the number of threads.
+pub fn det_fold<T: Send + Sync + Copy>(
+    n: usize,
+    zero: T,
+    fold: impl Fn(T, usize) -> T + Sync + Send,
+    combine: impl Fn(T, T) -> T,
+) -> T {
+    use rayon::prelude::*;
+    const CHUNK: usize = 4096;
+    let parts: Vec<T> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold(zero, &fold))
+        .collect();
+    parts.into_iter().fold(zero, combine)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,22 +285,4 @@ mod tests {
         let expect = (a * b.dot(v) + b * a.dot(v)) * 0.5;
         assert!((t.dot_vec(v) - expect).length() < 1e-6);
     }
-}
-
-/// Deterministic parallel reduction over `0..n`: fixed chunks of `CHUNK` indices are folded in
-/// parallel, then the chunk results are combined sequentially in index order, so a floating-point
-/// sum is bit-for-bit the same whatever the number of threads.
-pub fn det_fold<T: Send + Sync + Copy>(
-    n: usize,
-    zero: T,
-    fold: impl Fn(T, usize) -> T + Sync + Send,
-    combine: impl Fn(T, T) -> T,
-) -> T {
-    use rayon::prelude::*;
-    const CHUNK: usize = 4096;
-    let parts: Vec<T> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold(zero, &fold))
-        .collect();
-    parts.into_iter().fold(zero, combine)
 }

@@ -491,6 +491,7 @@ impl<D: Dim> Simulation<D> {
                 (cfl * dt_f.min(dt_cv)).min(dt_nu)
             }
         };
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN step must fail too
         if !(dt >= self.setup.numerics.dt_min) {
             return Err(self.fail(FailureKind::TimeStepCollapsed { dt, min: self.setup.numerics.dt_min }));
         }

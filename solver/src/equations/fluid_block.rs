@@ -414,12 +414,8 @@ impl Block {
             ..Default::default()
         };
         if cfg.sps {
-            for k in 0..6 {
-                out.strain[k] = sum(&strain[k]);
-            }
-            for k in 0..3 {
-                out.sps[k] = sum(&sps[k]);
-            }
+            out.strain = strain.each_ref().map(sum);
+            out.sps = sps.each_ref().map(sum);
         }
         out
     }

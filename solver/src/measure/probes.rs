@@ -45,8 +45,8 @@ fn probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &K) ->
                     acc.0 += w;
                     acc.1 += w * c.pressure(f.rho[i]) as f64;
                     let v = f.vel[i].to3();
-                    for j in 0..3 {
-                        acc.2[j] += w * v[j] as f64;
+                    for (a, vj) in acc.2.iter_mut().zip(v) {
+                        *a += w * vj as f64;
                     }
                 }
                 acc

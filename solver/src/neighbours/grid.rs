@@ -35,7 +35,7 @@ pub const CELL_DIVISION: usize = 2;
 /// Reach of the neighbourhood in cells.
 const REACH: i64 = CELL_DIVISION as i64;
 /// Most ranges one particle can have: (2R+1)^2 rows, each split per cell when x is periodic.
-const MAX_RANGES: usize = ((2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1)) as usize;
+const MAX_RANGES: usize = (2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1) * (2 * CELL_DIVISION + 1);
 
 /// Up to `MAX_RANGES` contiguous index ranges of neighbour candidates, each with the position shift to
 /// add to the neighbour's position (non-zero only across a periodic seam).
@@ -338,8 +338,8 @@ impl CellGrid {
     pub fn spans<D: Dim>(&self, c: u32, start: &[u32], after: u32) -> CellSpans<D::V> {
         let mut out = CellSpans { spans: [Span::default(); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0, origin: [0.0; 3] };
         let cc = self.coords(c);
-        for k in 0..D::D {
-            out.origin[k] = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
+        for (k, o) in out.origin.iter_mut().enumerate().take(D::D) {
+            *o = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
         }
         self.for_each_row::<D>(c, |cell0, d0, count, d1, d2, shift3| {
             let end = start[cell0 + count as usize];

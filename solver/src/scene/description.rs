@@ -669,6 +669,7 @@ impl Scene {
                     return Err(c.err(&format!("bodies[{i}].profile"), "set", "only moving bodies take a profile"));
                 }
                 for (k, w) in pr.rpm.windows(2).enumerate() {
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail too
                     if !(w[1][0] >= w[0][0]) {
                         return Err(c.err(&format!("bodies[{i}].profile.rpm[{}]", k + 1), w[1][0], "times must increase"));
                     }
