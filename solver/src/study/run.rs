@@ -216,8 +216,7 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
         let body = toml::to_string(&table).map_err(|e| SolverError::InvalidArgument(e.to_string()))?;
         let scene = Scene::from_toml(&body, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
         let index = i + 1;
-        let running = labels.clone();
-        let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &running, tick });
+        let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &labels, tick });
         let rec = match run_variant(&spec, &scene, labels.clone(), dp, &mut tick) {
             Ok(r) => r,
             // A variant that cannot even be built (e.g. a gap narrower than the lattice) is a
