@@ -4,4 +4,5 @@
 pub mod lattice;
 pub mod mesh;
 pub mod pump2d;
+pub mod pump3d;
 pub mod shapes;

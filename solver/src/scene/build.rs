@@ -64,6 +64,20 @@ impl Scene {
             }
             PartSpec::Impeller2d(im) => raster(&im.segments(lat.dp)),
             PartSpec::Volute2d(v) => raster(&v.segments(lat.dp)),
+            PartSpec::Impeller3d {} | PartSpec::Casing3d { .. } => {
+                let Some(pm) = &self.pump3d else {
+                    return Err(SolverError::SceneValue {
+                        file: self.file.clone(),
+                        field: format!("bodies[{body}].parts[{part}].kind"),
+                        value: "pump part".into(),
+                        allowed: "needs the scene's [pump3d] table".into(),
+                    });
+                };
+                match spec {
+                    PartSpec::Casing3d { layers } => pm.casing_nodes(lat, *layers),
+                    _ => pm.impeller_nodes(lat),
+                }
+            }
             PartSpec::Mesh { path, scale, rotate_deg, translate, layers, slice_point, slice_normal, slice_x } => {
                 use crate::geometry::lattice as gl;
                 use crate::geometry::mesh::TriMesh;

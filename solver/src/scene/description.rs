@@ -43,6 +43,9 @@ pub struct Scene {
     /// Inlet and outlet zones.
     #[serde(default)]
     pub open_boundaries: Vec<crate::open_boundary::OpenBoundarySpec>,
+    /// Design parameters of a parametric 3D pump, used by `impeller3d` and `casing3d` parts.
+    #[serde(default)]
+    pub pump3d: Option<crate::geometry::pump3d::Pump3d>,
     /// Outputs.
     #[serde(default)]
     pub output: OutputSpec,
@@ -274,6 +277,16 @@ pub enum PartSpec {
     Impeller2d(crate::geometry::pump2d::Impeller2d),
     /// 2D only: a parametric spiral volute with tongue and discharge channel.
     Volute2d(crate::geometry::pump2d::Volute2d),
+    /// 3D only: the blades and shrouds of the scene's `[pump3d]` impeller (see
+    /// `geometry::pump3d`). The body's axis must be +z.
+    Impeller3d {},
+    /// 3D only: the casing (volute, diffuser, discharge and suction pipes) of the scene's
+    /// `[pump3d]`, `layers` particles thick.
+    Casing3d {
+        /// Wall thickness in particles (1-10); default 2.
+        #[serde(default = "two_usize")]
+        layers: usize,
+    },
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
     Mesh {
         /// Path, relative to the scene file.
@@ -305,6 +318,10 @@ pub enum PartSpec {
 
 fn one_usize() -> usize {
     1
+}
+
+fn two_usize() -> usize {
+    2
 }
 
 /// `[[bodies]]`.
@@ -649,6 +666,27 @@ impl Scene {
                         }
                         c.finite3(&format!("{f}.center"), v.center)?;
                     }
+                    PartSpec::Impeller3d {} | PartSpec::Casing3d { .. } => {
+                        let kind = if matches!(part, PartSpec::Impeller3d {}) { "impeller3d" } else { "casing3d" };
+                        if d != 3 {
+                            return Err(c.err(&format!("{f}.kind"), kind, "is a 3D part: use impeller2d / volute2d in 2D"));
+                        }
+                        if self.pump3d.is_none() {
+                            return Err(c.err(&format!("{f}.kind"), kind, "needs the scene's [pump3d] table of design parameters"));
+                        }
+                        if let PartSpec::Casing3d { layers } = part {
+                            c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
+                        }
+                        let a = b.axis;
+                        let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                        if kind == "impeller3d" && !(n > 0.0 && a[2] / n > 1.0 - 1e-9) {
+                            return Err(c.err(
+                                &format!("bodies[{i}].axis"),
+                                format!("{a:?}"),
+                                "must be [0, 0, 1] for an impeller3d body: the generator's blades are backward-curved for counter-clockwise rotation seen from +z",
+                            ));
+                        }
+                    }
                     PartSpec::Mesh { path, layers, scale, .. } => {
                         c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
                         c.range(&format!("{f}.scale"), *scale, 0.0, 1e6, true)?;
@@ -680,6 +718,14 @@ impl Scene {
                     }
                 }
                 c.finite3(&format!("bodies[{i}].profile.velocity"), pr.velocity)?;
+            }
+        }
+        if let Some(pm) = &self.pump3d {
+            if d != 3 {
+                return Err(c.err("pump3d", "set", "is the 3D pump generator: a 2D scene uses impeller2d / volute2d parts"));
+            }
+            if let Some((field, v, allowed)) = pm.violation() {
+                return Err(c.err(&format!("pump3d.{field}"), v, &allowed));
             }
         }
         if self.fluid.is_empty() {
