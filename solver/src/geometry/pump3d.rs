@@ -254,7 +254,9 @@ impl Pump3d {
         let (er, et) = self.tongue_frame();
         let (x, y) = (p[0] - self.center[0], p[1] - self.center[1]);
         let a = x * et[0] + y * et[1];
-        if a <= 0.0 || a > self.diffuser_length + self.discharge_length {
+        // a = 0 (the throat plane) belongs to the channel: the spiral's radius jumps there from
+        // d3/2 + w back to d3/2, so it cannot hold it.
+        if a < -1e-9 || a > self.diffuser_length + self.discharge_length {
             return false;
         }
         let u = x * er[0] + y * er[1] - self.r3();
@@ -487,6 +489,8 @@ mod tests {
         assert_eq!(z([0.0, 0.19, 0.0]), Zone::Wet);
         let (end, dir) = p.discharge_end();
         assert_eq!(z([end[0] - 0.01 * dir[0], end[1] - 0.01 * dir[1], end[2]]), Zone::Wet);
+        // The throat plane itself, where the spiral ends and the channel starts.
+        assert_eq!(z([0.0, -(0.5 * p.d3 + 0.5 * p.throat_width), 0.0]), Zone::Wet);
         // Beyond the pipe ends, outside the volute's outer wall and above the front shroud's
         // envelope: outside.
         assert_eq!(z([end[0] + 0.01 * dir[0], end[1] + 0.01 * dir[1], end[2]]), Zone::Outside);
