@@ -38,7 +38,7 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
             zones.iter().all(|(p, n, depth)| {
                 let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 let behind = -(0..3).map(|k| (q[k] - p[k]) * n[k]).sum::<f64>() / nn;
-                behind <= depth + 1e-9
+                behind <= depth + 1e-6 * dp
             })
         };
         let wet_nodes = pm.wet_nodes(&lat);
@@ -47,13 +47,8 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
         let sim = scene.build_into::<D3>().unwrap_or_else(|e| panic!("dp {dp}: {e}"));
         let buffers: usize = sim.bodies().iter().filter(|b| b.open_boundary).map(|b| b.particle_count).sum();
         let fluid = sim.fluid().len();
-        // Every reachable wet node is fluid or buffer, apart from lattice pockets at the tongue
-        // tip (under 0.5 %), and nothing outside the wetted volume is.
-        let filled = (fluid + buffers) as f64;
-        assert!(
-            filled <= expect as f64 && filled > 0.995 * expect as f64,
-            "dp {dp}: {fluid} fluid + {buffers} buffer of {expect} reachable wet nodes ({wet} wet)"
-        );
+        // Every reachable wet node is fluid or buffer, and nothing else is.
+        assert_eq!(fluid + buffers, expect, "dp {dp}: {fluid} fluid + {buffers} buffer of {expect} reachable wet nodes ({wet} wet)");
         let camber = pm.blade_profile().camber(400);
         for s in &scene.sections {
             assert_eq!(pm.zone(s.center, dp, &camber), Zone::Wet, "section {} is not in the wetted volume", s.name);
@@ -94,6 +89,12 @@ fn bad_pump_values_name_the_field_and_range() {
     assert!(e.contains("pump3d.blades") && e.contains("[1, 40]"), "{e}");
     let e = load_edited("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, -1.0]");
     assert!(e.contains("bodies[1].axis") && e.contains("counter-clockwise"), "{e}");
+    let e = load_edited("dp = 0.005", "dp = 0.007");
+    assert!(e.contains("pump3d.beta1_deg") && e.contains("slit") && e.contains("1.5 dp"), "{e}");
+    let e = load_edited("center = [0.0, 0.0, 0.0]\naxis", "center = [0.01, 0.0, 0.0]\naxis");
+    assert!(e.contains("bodies[1].center") && e.contains("pump3d.center"), "{e}");
+    let e = load_edited("tongue_thickness = 0.012", "tongue_thickness = 0.0004");
+    assert!(e.contains("pump3d.tongue_thickness"), "{e}");
     let e = load_edited("[pump3d]", "[pump3d_unused]");
     assert!(e.contains("pump3d_unused"), "{e}");
 }

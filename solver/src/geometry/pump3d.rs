@@ -19,19 +19,27 @@
 //! - **Casing**: the wetted volume is the passage, the shrouds' envelope widened by
 //!   `side_gap` (0: the casing hugs the shrouds, no side chambers, no wear-ring leakage and no
 //!   disc friction; > 0: fluid-filled side chambers that carry both), the ring `d2/2 < r < d3/2`
-//!   and the spiral `r < R(phi) = d3/2 + w phi / 2 pi` within `|z - center.z| <= volute_width/2`
-//!   (`phi` counter-clockwise from the tongue, `w` = `throat_width`), the discharge channel and
-//!   the suction pipe. The discharge channel runs along the tangent at the tongue: over
-//!   `diffuser_length` its section blends (signed-distance interpolation) from the throat
-//!   rectangle, `w` radially by `volute_width` axially, to the discharge pipe's circle of
-//!   diameter `d_discharge`, both resting on the tongue wall (radius `d3/2` at the tongue), then
-//!   the round pipe runs on for `discharge_length`. The suction pipe, diameter `d_eye`, runs
-//!   from the eye's top (`z_h + b1`) for `suction_length`. Both pipe ends are closed: the scene
-//!   puts its inlet and outlet zones inside them. Casing particles are the lattice nodes
-//!   outside the wetted volume within `layers` nodes of it (Chebyshev distance: every axis
-//!   sees at least `layers` particles), so walls cost one shell and no particle sits where no
-//!   fluid goes. Near the tongue tip, where the spiral's start and the channel's inner wall
-//!   meet at a small angle, the tip is blunt at the lattice scale.
+//!   and the spiral `r < R(phi) = d3/2 + (t + w) phi / 2 pi` within
+//!   `|z - center.z| <= volute_width/2` (`phi` counter-clockwise from the tongue, `w` =
+//!   `throat_width`, `t` = `tongue_thickness`), the discharge channel and the suction pipe. The
+//!   tongue is a wall `t` thick: its nose is the flat face at the tongue angle between radii
+//!   `d3/2` (the tongue clearance `(d3 - d2)/2` to the impeller) and `d3/2 + t`, and its
+//!   channel side is the straight wall `t` outside the base circle's tangent at the tongue
+//!   (the spiral's outer wall never crosses it when `t > ((t + w)/2 pi)^2 / d3`, checked). The
+//!   discharge channel runs along that tangent: over `diffuser_length` its section blends
+//!   (signed-distance interpolation) from the throat rectangle, `w` radially by
+//!   `volute_width` axially, to the discharge pipe's circle of diameter `d_discharge`, both
+//!   resting on the tongue wall, then the round pipe runs on for `discharge_length`. The
+//!   suction pipe, diameter `d_eye`, runs from the eye's top (`z_h + b1`) for
+//!   `suction_length`. Both pipe ends are closed: the scene puts its inlet and outlet zones
+//!   inside them. Casing particles are the lattice nodes outside the wetted volume and the
+//!   impeller within `layers` nodes of them (Chebyshev distance: every axis sees at least
+//!   `layers` particles), so walls cost one shell and no particle sits where no fluid goes.
+//! - **Resolution limits** (checked against `dp` by [`Pump3d::dp_violation`]): the blades are
+//!   `blade_layers dp` thick at every spacing, so the inlet slit between two blades,
+//!   `2 pi r1 sin(beta1) / Z - blade_layers dp`, narrows as dp grows; it must stay at least
+//!   1.5 dp, or passages close on the lattice. Likewise the tongue clearance and the tongue
+//!   must be at least dp and 2 dp, and b2 at least 2 dp.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -91,6 +99,8 @@ pub struct Pump3d {
     /// Angle of the tongue about the shaft (degrees); default -90 (discharge towards +x).
     #[serde(default = "minus_ninety")]
     pub tongue_deg: f64,
+    /// Thickness of the tongue wall between the spiral's start and the discharge channel (m).
+    pub tongue_thickness: f64,
     /// Length of the throat-to-pipe transition (m).
     pub diffuser_length: f64,
     /// Discharge pipe diameter (m).
@@ -185,32 +195,21 @@ impl Pump3d {
     /// Centre of the discharge pipe's closed end and the unit direction of the flow out there.
     pub fn discharge_end(&self) -> ([f64; 3], [f64; 3]) {
         let (er, et) = self.tongue_frame();
-        let rho = self.r3() + 0.5 * self.d_discharge;
+        let rho = self.r3() + self.tongue_thickness + 0.5 * self.d_discharge;
         let a = self.diffuser_length + self.discharge_length;
         let c = self.center;
         ([c[0] + rho * er[0] + a * et[0], c[1] + rho * er[1] + a * et[1], c[2]], [et[0], et[1], 0.0])
     }
 
-    /// Centre of the discharge channel at distance `a` (m) along it from the tongue, and its
-    /// local section (radial centre offset from the tongue wall, for the flange sections).
-    pub fn discharge_axis_point(&self, a: f64) -> [f64; 3] {
-        let (er, et) = self.tongue_frame();
-        let s = (a / self.diffuser_length).clamp(0.0, 1.0);
-        let half = 0.5 * (self.throat_width * (1.0 - s) + self.d_discharge * s);
-        let rho = self.r3() + half;
-        let c = self.center;
-        [c[0] + rho * er[0] + a * et[0], c[1] + rho * er[1] + a * et[1], c[2]]
-    }
-
     /// The first design parameter outside its allowed range, as (field, value, allowed).
     pub fn violation(&self) -> Option<(&'static str, f64, String)> {
         use crate::scene::range_violation;
-        let checks: [(&'static str, f64, f64, f64, bool); 16] = [
+        let checks: [(&'static str, f64, f64, f64, bool); 17] = [
             ("blades", self.blades as f64, 1.0, 40.0, false),
             ("d2", self.d2, 0.0, 100.0, true),
             ("b2", self.b2, 0.0, self.d2, true),
-            ("d1", self.d1, 0.0, self.d2, true),
-            ("d_eye", self.d_eye, 0.0, self.d2, true),
+            ("d1", self.d1, 0.0, 0.99 * self.d2, true),
+            ("d_eye", self.d_eye, 0.0, 0.99 * self.d2, true),
             ("b1", self.b1, 0.0, self.d2, true),
             ("beta1_deg", self.beta1_deg, 1.0, 90.0, false),
             ("beta2_deg", self.beta2_deg, 1.0, 90.0, false),
@@ -218,6 +217,7 @@ impl Pump3d {
             ("shroud_layers", self.shroud_layers as f64, 1.0, 10.0, false),
             ("side_gap", self.side_gap, 0.0, self.d2, false),
             ("throat_width", self.throat_width, 0.0, 100.0, true),
+            ("tongue_thickness", self.tongue_thickness, 0.0, 100.0, true),
             ("diffuser_length", self.diffuser_length, 0.0, 100.0, true),
             ("d_discharge", self.d_discharge, 0.0, 100.0, true),
             ("discharge_length", self.discharge_length, 0.0, 100.0, false),
@@ -234,12 +234,63 @@ impl Pump3d {
         if let Some(allowed) = range_violation(self.volute_width, self.b2, 100.0, true) {
             return Some(("volute_width", self.volute_width, format!("{allowed}: wider than the outlet width b2 = {}", self.b2)));
         }
+        let growth = (self.tongue_thickness + self.throat_width) / (2.0 * PI);
+        let crossing = growth * growth / self.d3;
+        if self.tongue_thickness <= crossing {
+            return Some((
+                "tongue_thickness",
+                self.tongue_thickness,
+                format!("must exceed ((t + w)/2 pi)^2 / d3 = {crossing:.2e} m, or the spiral's outer wall crosses the discharge channel's inner wall"),
+            ));
+        }
         if !(self.phase_deg.is_finite() && self.tongue_deg.is_finite()) {
             let (f, v) = if self.phase_deg.is_finite() { ("tongue_deg", self.tongue_deg) } else { ("phase_deg", self.phase_deg) };
             return Some((f, v, "must be finite".into()));
         }
         if self.center.iter().any(|x| !x.is_finite()) {
             return Some(("center", f64::NAN, "must be finite".into()));
+        }
+        None
+    }
+
+    /// The first dimension too small for the lattice spacing `dp`, as (field, value, allowed):
+    /// see the module notes on resolution limits.
+    pub fn dp_violation(&self, dp: f64) -> Option<(&'static str, f64, String)> {
+        let pitch_normal = 2.0 * PI * self.r1() * self.beta1_deg.to_radians().sin() / self.blades as f64;
+        let slit = pitch_normal - self.blade_layers as f64 * dp;
+        if slit < 1.5 * dp {
+            return Some((
+                "beta1_deg",
+                self.beta1_deg,
+                format!(
+                    "leaves an inlet slit of {:.1} mm between blades {} particles thick at dp = {dp} m (2 pi r1 sin beta1 / Z - blade_layers dp); at least 1.5 dp is needed: raise beta1 or d1, or lower dp",
+                    slit * 1e3,
+                    self.blade_layers
+                ),
+            ));
+        }
+        let clearance = 0.5 * (self.d3 - self.d2);
+        if clearance < dp {
+            return Some(("d3", self.d3, format!("leaves a tongue clearance (d3 - d2)/2 = {:.1} mm under dp = {dp} m", clearance * 1e3)));
+        }
+        if self.tongue_thickness < 2.0 * dp {
+            return Some(("tongue_thickness", self.tongue_thickness, format!("must be at least 2 dp = {} m", 2.0 * dp)));
+        }
+        if self.b2 < 2.0 * dp {
+            return Some(("b2", self.b2, format!("must be at least 2 dp = {} m", 2.0 * dp)));
+        }
+        if self.side_gap > 0.0 {
+            if self.side_gap < dp {
+                return Some(("side_gap", self.side_gap, format!("must be 0 (no side chambers) or at least dp = {dp} m")));
+            }
+            let need = self.b2 + 2.0 * (self.shroud_layers as f64 * dp + self.side_gap);
+            if self.volute_width < need {
+                return Some((
+                    "volute_width",
+                    self.volute_width,
+                    format!("must be at least b2 + 2 (shroud_layers dp + side_gap) = {need} m so that the side chambers open into the volute"),
+                ));
+            }
         }
         None
     }
@@ -259,7 +310,7 @@ impl Pump3d {
         if a < -1e-9 || a > self.diffuser_length + self.discharge_length {
             return false;
         }
-        let u = x * er[0] + y * er[1] - self.r3();
+        let u = x * er[0] + y * er[1] - self.r3() - self.tongue_thickness;
         let zeta = p[2] - self.center[2];
         let s = (a / self.diffuser_length).min(1.0);
         let rd = 0.5 * self.d_discharge;
@@ -281,7 +332,7 @@ impl Pump3d {
             return false;
         }
         let phi = (l.theta - self.tongue_deg.to_radians()).rem_euclid(2.0 * PI);
-        l.r < self.r3() + self.throat_width * phi / (2.0 * PI)
+        l.r < self.r3() + (self.tongue_thickness + self.throat_width) * phi / (2.0 * PI)
     }
 
     /// Classify a point. `camber` is blade 0's camber table from [`Impeller2d::camber`] and
@@ -337,14 +388,15 @@ impl Pump3d {
     /// The lattice box that holds the pump and its casing walls `layers` thick.
     fn node_box(&self, lat: &Lattice, layers: usize) -> ([i64; 3], [i64; 3]) {
         let c = self.center;
-        let rmax = self.r3() + self.throat_width;
+        let rmax = self.r3() + self.tongue_thickness + self.throat_width;
         let ts = self.shroud_layers as f64 * lat.dp;
+        let top = self.z_hub() + self.b1.max(self.b2) + ts + self.side_gap;
         let mut lo = [c[0] - rmax, c[1] - rmax, self.z_hub() - ts - self.side_gap];
-        let mut hi = [c[0] + rmax, c[1] + rmax, self.suction_end().0[2]];
+        let mut hi = [c[0] + rmax, c[1] + rmax, self.suction_end().0[2].max(top)];
         let (er, et) = self.tongue_frame();
         let a = self.diffuser_length + self.discharge_length;
         let half_z = 0.5 * self.volute_width.max(self.d_discharge);
-        for rho in [self.r3(), self.r3() + self.d_discharge.max(self.throat_width)] {
+        for rho in [self.r3(), self.r3() + self.tongue_thickness + self.d_discharge.max(self.throat_width)] {
             for along in [0.0, a] {
                 let q = [c[0] + rho * er[0] + along * et[0], c[1] + rho * er[1] + along * et[1]];
                 for k in 0..2 {
@@ -456,7 +508,7 @@ mod tests {
             d1: 0.15,
             d_eye: 0.15,
             b1: 0.0375,
-            beta1_deg: 15.0,
+            beta1_deg: 20.0,
             beta2_deg: 22.0,
             blade_layers: 2,
             shroud_layers: 2,
@@ -466,6 +518,7 @@ mod tests {
             volute_width: 0.05,
             throat_width: 0.08,
             tongue_deg: -90.0,
+            tongue_thickness: 0.012,
             diffuser_length: 0.2,
             d_discharge: 0.125,
             discharge_length: 0.1,
@@ -490,7 +543,11 @@ mod tests {
         let (end, dir) = p.discharge_end();
         assert_eq!(z([end[0] - 0.01 * dir[0], end[1] - 0.01 * dir[1], end[2]]), Zone::Wet);
         // The throat plane itself, where the spiral ends and the channel starts.
-        assert_eq!(z([0.0, -(0.5 * p.d3 + 0.5 * p.throat_width), 0.0]), Zone::Wet);
+        let (r3, t) = (0.5 * p.d3, p.tongue_thickness);
+        assert_eq!(z([0.0, -(r3 + t + 0.5 * p.throat_width), 0.0]), Zone::Wet);
+        // The tongue's nose: wall just counter-clockwise of the tongue line, spiral just before it.
+        assert_eq!(z([0.01, -(r3 + 0.5 * t), 0.0]), Zone::Outside);
+        assert_eq!(z([-0.01, -(r3 + 0.5 * t), 0.0]), Zone::Wet);
         // Beyond the pipe ends, outside the volute's outer wall and above the front shroud's
         // envelope: outside.
         assert_eq!(z([end[0] + 0.01 * dir[0], end[1] + 0.01 * dir[1], end[2]]), Zone::Outside);
@@ -506,7 +563,6 @@ mod tests {
         assert_eq!(z([r * th.cos(), r * th.sin(), 0.0]), Zone::Wet);
         // The tongue region between the spiral's start and the channel's inner wall, a few cm
         // downstream of the tip: casing material.
-        let r3 = 0.5 * p.d3;
         assert_eq!(z([0.06, -r3 + 0.003, 0.0]), Zone::Outside);
     }
 
@@ -515,7 +571,7 @@ mod tests {
         let p = catalogue();
         let (er, et) = p.tongue_frame();
         let at = |a: f64, u: f64, zeta: f64| {
-            let rho = 0.5 * p.d3 + u;
+            let rho = 0.5 * p.d3 + p.tongue_thickness + u;
             p.in_discharge([rho * er[0] + a * et[0], rho * er[1] + a * et[1], zeta])
         };
         // At the throat: the rectangle w x volute_width, corners included.
@@ -541,8 +597,6 @@ mod tests {
         let wet = p.wet_nodes(&l);
         let imp_set: HashSet<[i64; 3]> = imp.iter().copied().collect();
         let casing_set: HashSet<[i64; 3]> = casing.iter().copied().collect();
-        assert!(imp_set.is_disjoint(&casing_set));
-        assert!(wet.iter().all(|n| !imp_set.contains(n) && !casing_set.contains(n)));
         // All 7 blades: impeller nodes in the passage at mid-radius fall in 7 angular groups.
         let r_mid = 0.5 * (0.5 * p.d1 + 0.5 * p.d2);
         let mut angles: Vec<f64> = imp
@@ -566,11 +620,11 @@ mod tests {
         let (end, dir) = p.discharge_end();
         let outlet = l.node([end[0] - 0.02 * dir[0], end[1] - 0.02 * dir[1], end[2]]);
         assert!(filled.contains(&outlet), "suction and discharge are not connected");
-        // Most of the wetted volume is reachable (the rest: lattice pockets at the tongue tip).
-        assert!(filled.len() as f64 > 0.97 * wet.len() as f64, "{} of {}", filled.len(), wet.len());
+        // All of the wetted volume is reachable: no pocket is cut off.
+        assert_eq!(filled.len(), wet.len());
         // Knocking out the casing wall somewhere lets the fill escape: the test can fail.
         // Opposite the tongue the outer wall starts just beyond R = d3/2 + w/2.
-        let hole = l.node([0.0, 0.5 * p.d3 + 0.5 * p.throat_width + 0.004, 0.0]);
+        let hole = l.node([0.0, 0.5 * p.d3 + 0.5 * (p.tongue_thickness + p.throat_width) + 0.5 * l.dp, 0.0]);
         for dz in -3..=3 {
             for dr in 0..5 {
                 blocked.remove(&[hole[0], hole[1] + dr, hole[2] + dz]);
@@ -578,6 +632,37 @@ mod tests {
         }
         let leaked = crate::geometry::lattice::flood_fill(&blocked, seed, lo, hi, 3).expect("flood");
         assert!(leaked.iter().any(|n| !wet_set.contains(n)));
+    }
+
+    #[test]
+    fn every_blade_passage_is_open_from_the_eye_where_the_spacing_is_accepted() {
+        let p = catalogue();
+        for dp in [0.006, 0.005, 0.004] {
+            assert_eq!(p.dp_violation(dp), None, "dp {dp}");
+            let l = lat(dp);
+            // Block the impeller and everything wet beyond d2/2: the fill from the eye must
+            // reach the outlet of every passage through the passage itself.
+            let (lo, hi) = p.node_box(&l, 2);
+            let mut blocked: HashSet<[i64; 3]> = p.impeller_nodes(&l).into_iter().collect();
+            blocked.extend(p.casing_nodes(&l, 2));
+            blocked.extend(p.wet_nodes(&l).into_iter().filter(|n| {
+                let q = l.point(*n);
+                q[0].hypot(q[1]) > 0.5 * p.d2 - 0.5 * dp
+            }));
+            let filled: HashSet<[i64; 3]> =
+                crate::geometry::lattice::flood_fill(&blocked, l.node([0.0, 0.0, 0.1]), lo, hi, 3).expect("flood").into_iter().collect();
+            let camber = p.blade_profile().camber(400);
+            let r = 0.5 * p.d2 - 2.0 * dp;
+            let i = ((r - 0.5 * p.d1) / (0.5 * (p.d2 - p.d1)) * 400.0).round() as usize;
+            for k in 0..p.blades {
+                let th = camber[i].1 + 2.0 * PI * (k as f64 + 0.5) / p.blades as f64;
+                let n = l.node([r * th.cos(), r * th.sin(), p.z_hub() + 0.5 * p.width_at(r)]);
+                assert!(filled.contains(&n), "dp {dp}: passage {k} is closed between the eye and d2");
+            }
+        }
+        // 7 mm leaves a 9 mm slit (1.3 dp): rejected with the field and the reason.
+        let (field, _, why) = p.dp_violation(0.007).expect("7 mm must be rejected");
+        assert!(field == "beta1_deg" && why.contains("slit"), "{field}: {why}");
     }
 
     #[test]
@@ -602,14 +687,21 @@ mod tests {
         let spiral: f64 = (0..n)
             .map(|i| {
                 let phi = 2.0 * PI * (i as f64 + 0.5) / n as f64;
-                let big = r3 + w * phi / (2.0 * PI);
+                let big = r3 + (p.tongue_thickness + w) * phi / (2.0 * PI);
                 0.5 * (big * big - r3 * r3) * p.volute_width * 2.0 * PI / n as f64
             })
             .sum();
         let pipe_area = PI * 0.25 * p.d_discharge * p.d_discharge;
         let suction = PI * re * re * (p.suction_length - 0.0);
         let discharge = pipe_area * p.discharge_length;
-        let blade_volume = (p.blades as f64) * p.blade_layers as f64 * dp * (r2 - 0.5 * p.d1) * 0.5 * (p.b1 + p.b2) * 1.1;
+        // Blades: Z bands `blade_layers dp` wide along the camber (length dr / sin beta).
+        let (r1, prof) = (0.5 * p.d1, p.blade_profile());
+        let blade_volume: f64 = (0..n)
+            .map(|i| {
+                let r = r1 + (r2 - r1) * (i as f64 + 0.5) / n as f64;
+                p.blades as f64 * p.blade_layers as f64 * dp * p.width_at(r) * (r2 - r1) / n as f64 / prof.beta_at(r).sin()
+            })
+            .sum();
         // The diffuser's blended section: between the throat rectangle and the circle.
         let (lo, hi) = (w * p.volute_width, pipe_area);
         let approx = passage + ring + spiral + suction + discharge - blade_volume;

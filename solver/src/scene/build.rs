@@ -222,7 +222,10 @@ fn buffer_nodes(z: &crate::open_boundary::OpenBoundarySpec, lat: &crate::geometr
     let (a, b) = lat.range([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r], lat.dp);
     lat.select(a, b, |p| {
         let (d, lateral) = z.surface.locate(p);
-        lateral && d < 0.0 && d >= -depth
+        // A surface on a lattice plane must give exactly `layers` layers: the tolerance keeps
+        // rounding from dropping the last one (or adding the plane itself).
+        let tol = 1e-6 * lat.dp;
+        lateral && d < -tol && d >= -depth - tol
     })
 }
 

@@ -724,8 +724,18 @@ impl Scene {
             if d != 3 {
                 return Err(c.err("pump3d", "set", "is the 3D pump generator: a 2D scene uses impeller2d / volute2d parts"));
             }
-            if let Some((field, v, allowed)) = pm.violation() {
+            if let Some((field, v, allowed)) = pm.violation().or_else(|| pm.dp_violation(self.numerics.dp)) {
                 return Err(c.err(&format!("pump3d.{field}"), v, &allowed));
+            }
+            for (i, b) in self.bodies.iter().enumerate() {
+                let off = (0..3).map(|k| (b.center[k] - pm.center[k]).powi(2)).sum::<f64>().sqrt();
+                if b.parts.iter().any(|p| matches!(p, PartSpec::Impeller3d {})) && off > 1e-9 {
+                    return Err(c.err(
+                        &format!("bodies[{i}].center"),
+                        format!("{:?}", b.center),
+                        &format!("must equal pump3d.center = {:?}: the impeller turns about its body's centre", pm.center),
+                    ));
+                }
             }
         }
         if self.fluid.is_empty() {
