@@ -432,7 +432,7 @@ impl Pump3d {
     /// Impeller particles: blades and shrouds.
     pub fn impeller_nodes(&self, lat: &Lattice) -> Vec<[i64; 3]> {
         let (lo, n, zones) = self.classify(lat, 0);
-        nodes_where(lo, n, &zones, |z| z == Zone::Impeller)
+        nodes_where(lo, n, |c| zones[c] == Zone::Impeller)
     }
 
     /// Casing particles: nodes outside the wetted volume and the impeller within `layers`
@@ -464,29 +464,21 @@ impl Pump3d {
             }
             inside = grown;
         }
-        let mut out = Vec::new();
-        for (c, w) in wall.iter().enumerate() {
-            if *w {
-                let (i, j, k) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
-                out.push([lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64]);
-            }
-        }
-        out
+        nodes_where(lo, n, |c| wall[c])
     }
 
     /// Wetted nodes (where the fluid may go), for tests and particle-count estimates.
     pub fn wet_nodes(&self, lat: &Lattice) -> Vec<[i64; 3]> {
         let (lo, n, zones) = self.classify(lat, 0);
-        nodes_where(lo, n, &zones, |z| z == Zone::Wet)
+        nodes_where(lo, n, |c| zones[c] == Zone::Wet)
     }
 }
 
-fn nodes_where(lo: [i64; 3], n: [usize; 3], zones: &[Zone], keep: impl Fn(Zone) -> bool) -> Vec<[i64; 3]> {
-    zones
-        .iter()
-        .enumerate()
-        .filter(|(_, z)| keep(**z))
-        .map(|(c, _)| {
+/// The nodes of the box (lo, size n, x-fastest order) whose index `keep` accepts.
+fn nodes_where(lo: [i64; 3], n: [usize; 3], keep: impl Fn(usize) -> bool) -> Vec<[i64; 3]> {
+    (0..n[0] * n[1] * n[2])
+        .filter(|&c| keep(c))
+        .map(|c| {
             let (i, j, k) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
             [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64]
         })
