@@ -45,6 +45,11 @@ fn dambreak_2d_coarse_front_follows_martin_moyce() {
     assert_eq!(r.metric("front_mm_samples"), Some(15.0), "the run must cover the whole measured range");
     assert!(mm < 0.10, "front vs Martin & Moyce: mean relative error {mm:.3} (tolerance 0.10)");
     assert!(ko < 0.12, "front vs Koshizuka & Oka: mean relative error {ko:.3} (tolerance 0.12)");
+    // The run keeps its time series (written to <study>_series.csv): the front starts at the
+    // column's toe (a = 57.15 mm, plus half a spacing) and ends downstream of it.
+    assert_eq!(r.series_columns, ["front_m"]);
+    let (first, last) = (r.series.first().expect("series").1[0], r.series.last().expect("series").1[0]);
+    assert!((first - 0.05715).abs() < 0.003 && last > 2.0 * first, "front series {first:.4} -> {last:.4} m");
 }
 
 #[test]
@@ -77,4 +82,9 @@ fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
     let peak = r.metric("force_peak_n").expect("peak");
     assert!((0.2..0.4).contains(&t_impact), "impact at {t_impact:.3} s");
     assert!((33.0 / 10.0..33.0 * 10.0).contains(&peak), "peak force {peak:.1} N is not within an order of magnitude of 33 N");
+    // The timing diagnostic: the rise (a quarter of the experiment's 33 N peak) within 0.15 s
+    // of the experiment's, and N recomputed after aligning it.
+    let lag = r.metric("impact_lag_s").expect("impact lag");
+    assert!(lag.abs() < 0.15, "impact lag {lag:.3} s");
+    assert!(r.metric("force_n_aligned").is_some_and(f64::is_finite));
 }

@@ -198,10 +198,41 @@ pub fn first_crossing_time(series: &[(f64, f64)], threshold: f64) -> Option<f64>
     })
 }
 
+/// N and M after aligning the rises: both series are timed where they first reach
+/// `fraction` of the experiment's peak, the simulated one is moved by the difference, and the
+/// measures are recomputed. Returns the lag (simulated rise minus experimental rise, s) and the
+/// aligned measures; `None` if either series never rises that far. A diagnostic of how much of
+/// N is timing: it is not the paper's measure.
+pub fn rise_aligned_n_m(sim: &[(f64, f64)], exp: &[(f64, f64)], fraction: f64) -> Option<(f64, NmScore)> {
+    let mut sorted = exp.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let peak = sorted.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let te = first_crossing_time(&sorted, fraction * peak)?;
+    let ts = first_crossing_time(sim, fraction * peak)?;
+    let score = n_m_measures(&shift_time(sim, te - ts), exp).ok()?;
+    Some((ts - te, score))
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rise_alignment_recovers_a_pure_lag() {
+        // A pulse 0.05 s early scores badly as it is and perfectly once aligned.
+        let pulse = |t: f64| if t > 0.3 { 30.0 * (-(t - 0.3) * 4.0).exp() * (1.0 - (-(t - 0.3) * 40.0).exp()) } else { 0.0 };
+        let exp: Vec<(f64, f64)> = (0..400).rev().map(|i| (i as f64 * 0.005, pulse(i as f64 * 0.005))).collect();
+        let sim: Vec<(f64, f64)> = (0..4000).map(|i| (i as f64 * 0.0005, pulse(i as f64 * 0.0005 + 0.05))).collect();
+        let raw = n_m_measures(&sim, &exp).unwrap();
+        assert!(raw.n > 0.3, "{raw:?}");
+        let (lag, s) = rise_aligned_n_m(&sim, &exp, 0.25).unwrap();
+        assert!((lag + 0.05).abs() < 2e-3, "lag {lag}");
+        assert!(s.n < 0.05 && (s.m - 1.0).abs() < 0.05, "{s:?}");
+        // A series that never reaches a quarter of the peak has no rise.
+        let flat: Vec<(f64, f64)> = sim.iter().map(|&(t, _)| (t, 1.0)).collect();
+        assert!(rise_aligned_n_m(&flat, &exp, 0.25).is_none());
+    }
 
     #[test]
     fn interp_linear_hits_knots_midpoints_and_refuses_extrapolation() {

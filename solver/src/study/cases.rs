@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::analytic::dambreak::{load_surge_front_from_dir, SurgeFrontSource};
-use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, shift_time};
+use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, rise_aligned_n_m, shift_time};
 use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
 use crate::analytic::yeh_petroff::YehPetroffSource;
 use crate::measure::pump::{mean_sd, EulerGeometry, PumpReading};
@@ -88,6 +88,9 @@ pub enum Case {
         catalogue: Option<PumpCatalogue>,
     },
 }
+
+/// Fraction of the experiment's peak force at which the impact is timed (Yeh & Petroff).
+pub const IMPACT_FRACTION: f64 = 0.25;
 
 fn default_depth() -> f64 {
     1.0
@@ -381,6 +384,14 @@ impl Evaluator {
                         out.push(("force_m".into(), s.m));
                         out.push(("force_samples".into(), s.samples_used as f64));
                     }
+                    // Diagnostic, not the paper's measure: how much of N is the impact's timing
+                    // (rises timed at a quarter of the experiment's peak, above its digitisation
+                    // scatter of a few newtons).
+                    if let Some((lag, s)) = rise_aligned_n_m(&force, &exp, IMPACT_FRACTION) {
+                        out.push(("impact_lag_s".into(), lag));
+                        out.push(("force_n_aligned".into(), s.n));
+                        out.push(("force_m_aligned".into(), s.m));
+                    }
                 }
                 if let (Ok(exp), Some(ta)) = (YehPetroffSource::PysphVelocity.load_from_dir(&dir), first_crossing_time(&vel, 1.0)) {
                     // The digitised velocity's time origin is the bore's arrival: align ours.
@@ -400,5 +411,16 @@ impl Evaluator {
     /// velocity (m/s); or pump flow (m^3/h), head (m), torque (N m) and shaft power (W).
     pub fn series(&self) -> &[(f64, [f64; 4])] {
         &self.series
+    }
+
+    /// The names (with units) of the columns of [`Evaluator::series`] that this case fills;
+    /// empty for cases without a time series.
+    pub fn series_columns(&self) -> &'static [&'static str] {
+        match self.case {
+            Case::Dambreak2d { .. } => &["front_m"],
+            Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s"],
+            Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w"],
+            Case::None | Case::Poiseuille { .. } | Case::Couette { .. } | Case::StillWater { .. } => &[],
+        }
     }
 }

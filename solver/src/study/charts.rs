@@ -96,8 +96,44 @@ fn scatter(
     root.present().map_err(|e| err(path, e))
 }
 
-/// Error against wall time (Pareto front marked), error against resolution, stability map.
+/// Every run's time series, one panel per column of the case, one line per run.
+fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
+    let cols = records.iter().map(|r| r.series_columns).max_by_key(|c| c.len()).unwrap_or(&[]);
+    let runs: Vec<&RunRecord> = records.iter().filter(|r| !r.series.is_empty()).collect();
+    if cols.is_empty() || runs.is_empty() {
+        return Ok(());
+    }
+    let root = SVGBackend::new(path, (900, 40 + 300 * cols.len() as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = root.titled(&format!("{name}: time series per run"), ("sans-serif", 20)).map_err(|e| err(path, e))?;
+    let t1 = runs.iter().flat_map(|r| r.series.last().map(|s| s.0)).fold(0.0f64, f64::max).max(1e-9);
+    for (k, panel) in root.split_evenly((cols.len(), 1)).iter().enumerate() {
+        let finite = || runs.iter().flat_map(|r| r.series.iter().map(move |s| s.1[k])).filter(|v| v.is_finite());
+        let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let (lo, hi) = if lo < hi { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0) };
+        let mut ch = ChartBuilder::on(panel)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t1, lo..hi)
+            .map_err(|e| err(path, e))?;
+        ch.configure_mesh().x_desc("simulated time (s)").y_desc(cols[k]).draw().map_err(|e| err(path, e))?;
+        for (i, r) in runs.iter().enumerate() {
+            let c = Palette99::pick(i).to_rgba();
+            ch.draw_series(LineSeries::new(r.series.iter().map(|s| (s.0, s.1[k])).filter(|p| p.1.is_finite()), c.stroke_width(2)))
+                .map_err(|e| err(path, e))?
+                .label(r.labels.join(" / "))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
+        ch.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).draw().map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Error against wall time (Pareto front marked), error against resolution, stability map,
+/// and the runs' time series.
 pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &str) -> Result<()> {
+    series_chart(&out.join(format!("{}_series.svg", spec.study.name)), &spec.study.name, records)?;
     let points = |x: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<(f64, f64, usize)> {
         records
             .iter()

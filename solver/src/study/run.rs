@@ -68,6 +68,10 @@ pub struct RunRecord {
     pub metrics: Vec<(String, f64)>,
     /// Outcome.
     pub outcome: Outcome,
+    /// The case's sampled time series: (time, values), named by `series_columns`.
+    pub series: Vec<(f64, [f64; 4])>,
+    /// Names (with units) of the filled columns of `series`.
+    pub series_columns: &'static [&'static str],
 }
 
 impl RunRecord {
@@ -195,6 +199,8 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
         particle_steps_per_second: if wall_s > 0.0 { p_steps / wall_s } else { 0.0 },
         metrics,
         outcome,
+        series: eval.series().to_vec(),
+        series_columns: eval.series_columns(),
     })
 }
 
@@ -231,6 +237,8 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
                 particle_steps_per_second: 0.0,
                 metrics: Vec::new(),
                 outcome: Outcome::Failed { time: 0.0, step: 0, reason: e.to_string() },
+                series: Vec::new(),
+                series_columns: &[],
             },
         };
         progress(Progress::Done { index, total, record: &rec });
@@ -240,6 +248,9 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
     let stem = out.join(&spec.study.name);
     write_file(&stem.with_extension("csv"), |w| write_csv(w, &spec, &records))?;
     write_file(&stem.with_extension("md"), |w| write_markdown(w, &spec, &records))?;
+    if records.iter().any(|r| !r.series.is_empty()) {
+        write_file(&out.join(format!("{}_series.csv", spec.study.name)), |w| write_series_csv(w, &spec, &records))?;
+    }
     let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     Ok(records)
@@ -283,6 +294,24 @@ fn write_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std:
             row.push(r.metric(n).map(|v| format!("{v:.6e}")).unwrap_or_default());
         }
         writeln!(w, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+/// Every run's time series in one long-format file: the run's axis labels, then time and the
+/// case's columns.
+fn write_series_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std::io::Result<()> {
+    let cols = records.iter().map(|r| r.series_columns).max_by_key(|c| c.len()).unwrap_or(&[]);
+    let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
+    head.push("t_s".into());
+    head.extend(cols.iter().map(|c| c.to_string()));
+    writeln!(w, "{}", head.join(","))?;
+    for r in records {
+        let labels: Vec<String> = r.labels.iter().map(|l| format!("\"{l}\"")).collect();
+        for (t, v) in &r.series {
+            let vals: Vec<String> = v[..cols.len()].iter().map(|x| format!("{x:.6e}")).collect();
+            writeln!(w, "{},{t:.6},{}", labels.join(","), vals.join(","))?;
+        }
     }
     Ok(())
 }
