@@ -16,6 +16,10 @@ fn main() {
     while let Some(a) = args.next() {
         if a == "--dp" {
             dp = args.next().and_then(|s| s.parse::<f64>().ok());
+            if dp.is_none() {
+                eprintln!("error: --dp needs a spacing in metres");
+                std::process::exit(2);
+            }
         }
     }
     let mut scene = match Scene::load(std::path::Path::new(&path)) {
@@ -26,7 +30,12 @@ fn main() {
         }
     };
     if let Some(d) = dp {
+        // The spacing decides what the scene accepts (gaps, slits, layers): check it again.
         scene.numerics.dp = d;
+        if let Err(e) = scene.validate() {
+            eprintln!("error (with --dp {d}): {e}");
+            std::process::exit(2);
+        }
     }
     let t0 = std::time::Instant::now();
     let sim = match build(&scene) {

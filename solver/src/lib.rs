@@ -11,6 +11,7 @@
 
 pub mod analytic;
 pub mod bodies;
+mod defaults;
 pub mod equations;
 pub mod error;
 pub mod events;

@@ -88,3 +88,19 @@ fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
     assert!(lag.abs() < 0.15, "impact lag {lag:.3} s");
     assert!(r.metric("force_n_aligned").is_some_and(f64::is_finite));
 }
+
+#[test]
+fn stoker_wet_bed_bore_runs_at_the_shallow_water_speed() {
+    // dp = 5 mm (6 128 particles, 2 layers in the 1 cm bed), the paper's run-5 physics,
+    // 0.5-1.5 s (t sqrt(g/h0) = 5-15). Stoker: bore 0.982 m/s, plateau 39.6 mm. Measured at
+    // 5 mm: front 2.1 % off on average, bore 4 % slow, plateau 10 % shallow.
+    let r = run_row("studies/stoker_2d.toml", "dp 5 mm (2 bed layers) & run 5 (laminar+SPS, delta, shifting 1)", None);
+    assert_eq!(r.outcome, Outcome::Completed, "{}", r.outcome.detail());
+    assert_eq!(r.metric("window_samples"), Some(100.0), "the run must cover the whole window");
+    let front = r.metric("bore_front_mean_rel").expect("front");
+    let speed = r.metric("bore_speed_error").expect("speed");
+    let depth = r.metric("plateau_depth_error").expect("depth");
+    assert!(front < 0.05, "bore front: mean relative error {front:.3} against Stoker (tolerance 0.05)");
+    assert!(speed < 0.08, "bore speed: relative error {speed:.3} against Stoker's 0.982 m/s (tolerance 0.08)");
+    assert!(depth < 0.15, "plateau depth: mean relative error {depth:.3} against Stoker's 39.6 mm (tolerance 0.15)");
+}

@@ -5,6 +5,7 @@ pub mod dambreak;
 pub mod error_measures;
 pub mod hydrostatic;
 pub mod poiseuille_couette;
+pub mod stoker;
 pub mod timeseries;
 pub mod yeh_petroff;
 
@@ -24,5 +25,6 @@ pub use poiseuille_couette::{
     couette_startup, couette_startup_converged, couette_steady, poiseuille_startup,
     poiseuille_startup_converged, poiseuille_steady, poiseuille_steady_max, poiseuille_steady_mean,
 };
+pub use stoker::Stoker;
 pub use timeseries::{parse_two_columns, read_two_columns, ReadError};
 pub use yeh_petroff::{YehPetroffSource, PYSPH_VELOCITY_TIME_SHIFT_S, VELOCITY_PROBE_M};

@@ -24,14 +24,6 @@ use std::f64::consts::PI;
 /// A 2D segment.
 pub type Segment = [[f64; 2]; 2];
 
-fn three() -> usize {
-    3
-}
-
-fn minus_ninety() -> f64 {
-    -90.0
-}
-
 /// Impeller blades (2D).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,7 +42,7 @@ pub struct Impeller2d {
     /// Blade outlet angle from the tangential direction (degrees).
     pub beta2_deg: f64,
     /// Blade thickness in particles; default 3.
-    #[serde(default = "three")]
+    #[serde(default = "crate::defaults::three_usize")]
     pub layers: usize,
     /// Angular position of the first blade's leading edge (degrees).
     #[serde(default)]
@@ -73,10 +65,10 @@ pub struct Volute2d {
     pub discharge_length: f64,
     /// Angle of the tongue about the centre (degrees); default -90 (tongue below the centre,
     /// discharge towards +x).
-    #[serde(default = "minus_ninety")]
+    #[serde(default = "crate::defaults::minus_ninety")]
     pub tongue_deg: f64,
     /// Wall thickness in particles; default 3.
-    #[serde(default = "three")]
+    #[serde(default = "crate::defaults::three_usize")]
     pub layers: usize,
 }
 

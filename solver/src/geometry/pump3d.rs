@@ -47,14 +47,6 @@ use std::f64::consts::PI;
 use super::pump2d::Impeller2d;
 use super::shapes::Lattice;
 
-fn two() -> usize {
-    2
-}
-
-fn minus_ninety() -> f64 {
-    -90.0
-}
-
 /// `[pump3d]`: design parameters of a closed centrifugal impeller and its casing (m, degrees).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,10 +71,10 @@ pub struct Pump3d {
     /// Blade outlet angle from the tangential direction (degrees).
     pub beta2_deg: f64,
     /// Blade thickness in particles; default 2.
-    #[serde(default = "two")]
+    #[serde(default = "crate::defaults::two_usize")]
     pub blade_layers: usize,
     /// Shroud thickness in particles; default 2.
-    #[serde(default = "two")]
+    #[serde(default = "crate::defaults::two_usize")]
     pub shroud_layers: usize,
     /// Angular position of the first blade's leading edge (degrees).
     #[serde(default)]
@@ -97,7 +89,7 @@ pub struct Pump3d {
     /// Radial growth of the spiral over one turn = radial size of the throat (m).
     pub throat_width: f64,
     /// Angle of the tongue about the shaft (degrees); default -90 (discharge towards +x).
-    #[serde(default = "minus_ninety")]
+    #[serde(default = "crate::defaults::minus_ninety")]
     pub tongue_deg: f64,
     /// Thickness of the tongue wall between the spiral's start and the discharge channel (m).
     pub tongue_thickness: f64,

@@ -248,7 +248,7 @@ pub enum PartSpec {
         /// Upper corner (m).
         hi: [f64; 3],
         /// Wall thickness in particles (1-10); default 1.
-        #[serde(default = "one_usize")]
+        #[serde(default = "crate::defaults::one_usize")]
         layers: usize,
         /// Open faces: "-x", "+x", "-y", "+y", "-z", "+z".
         #[serde(default)]
@@ -270,7 +270,7 @@ pub enum PartSpec {
         #[serde(default)]
         minus: Vec<Shape>,
         /// Thickness in particles (1-10); default 1.
-        #[serde(default = "one_usize")]
+        #[serde(default = "crate::defaults::one_usize")]
         layers: usize,
     },
     /// 2D only: the blades of a parametric impeller (see `geometry::pump2d`).
@@ -284,7 +284,7 @@ pub enum PartSpec {
     /// `[pump3d]`, `layers` particles thick.
     Casing3d {
         /// Wall thickness in particles (1-10); default 2.
-        #[serde(default = "two_usize")]
+        #[serde(default = "crate::defaults::two_usize")]
         layers: usize,
     },
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
@@ -301,7 +301,7 @@ pub enum PartSpec {
         #[serde(default)]
         translate: [f64; 3],
         /// Wall thickness in particles (1-10); default 1.
-        #[serde(default = "one_usize")]
+        #[serde(default = "crate::defaults::one_usize")]
         layers: usize,
         /// In 2D: the mesh is sliced by the plane through this point with normal
         /// `slice_normal`, `slice_x` giving the 2D x direction.
@@ -316,13 +316,6 @@ pub enum PartSpec {
     },
 }
 
-fn one_usize() -> usize {
-    1
-}
-
-fn two_usize() -> usize {
-    2
-}
 
 /// `[[bodies]]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

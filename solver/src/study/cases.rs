@@ -8,6 +8,7 @@ use crate::analytic::dambreak::{load_surge_front_from_dir, SurgeFrontSource};
 use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, rise_aligned_n_m, shift_time};
 use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
 use crate::analytic::yeh_petroff::YehPetroffSource;
+use crate::analytic::Stoker;
 use crate::measure::pump::{mean_sd, EulerGeometry, PumpReading};
 use crate::measure::Section;
 use crate::scene::{DynSimulation, Scene};
@@ -54,6 +55,23 @@ pub enum Case {
         /// Validation data folder; default the repository's tests/data.
         #[serde(default)]
         data_dir: Option<PathBuf>,
+    },
+    /// 2D dam break onto a wet bed: the bore's front and the depth of the plateau behind it
+    /// against Stoker's shallow-water solution ([`crate::analytic::Stoker`]). Gravity is
+    /// along -y; the gate is the plane `x = gate_x`.
+    WetDambreak2d {
+        /// Gate position (m).
+        gate_x: f64,
+        /// Reservoir and bed depths (m).
+        h0: f64,
+        h1: f64,
+        /// Times `[t0, t1]` (s) over which the front and plateau are compared; the front must
+        /// stay inside the tank and ahead of any reflection.
+        window: [f64; 2],
+        /// Also report when the front first reaches this distance from the gate (m), and when
+        /// Stoker's bore does.
+        #[serde(default)]
+        arrival_at: Option<f64>,
     },
     /// 3D dam break on a column (Yeh & Petroff): horizontal force on `body` and horizontal
     /// velocity at the first probe, with the paper's N and M.
@@ -110,6 +128,27 @@ pub struct PumpCatalogue {
     pub efficiency: f64,
 }
 
+/// The bore front (m downstream of the gate) and the mean depth of the middle half of the
+/// plateau that Stoker's solution puts at time `t`, from 2D fluid positions: the depth of a
+/// column one spacing wide is its particle count times `dp`, and the front is the downstream
+/// edge of the last column deeper than half-way between the bed and the plateau.
+pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &Stoker, t: f64) -> (f64, f64) {
+    let x_max = pos.iter().map(|p| p[0]).fold(gate_x, f64::max);
+    let n = ((x_max - gate_x) / dp).floor() as usize + 1;
+    let mut count = vec![0usize; n];
+    for p in pos.iter().filter(|p| p[0] >= gate_x) {
+        count[(((p[0] - gate_x) / dp) as usize).min(n - 1)] += 1;
+    }
+    let depth = |i: usize| count[i] as f64 * dp;
+    let threshold = 0.5 * (st.h1 + st.h2);
+    let front = (0..n).rev().find(|&i| depth(i) > threshold).map_or(0.0, |i| (i + 1) as f64 * dp);
+    let (a, b) = st.plateau(t);
+    let (a, b) = (a.max(0.0) + 0.25 * (b - a.max(0.0)), b - 0.25 * (b - a.max(0.0)));
+    let cols: Vec<usize> = (0..n).filter(|&i| ((i as f64 + 0.5) * dp) >= a && ((i as f64 + 0.5) * dp) <= b).collect();
+    let plateau = if cols.is_empty() { f64::NAN } else { cols.iter().map(|&i| depth(i)).sum::<f64>() / cols.len() as f64 };
+    (front, plateau)
+}
+
 fn default_data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
 }
@@ -139,6 +178,7 @@ impl Evaluator {
             Case::Poiseuille { .. } | Case::Couette { .. } => "l2_final",
             Case::StillWater { .. } => "pressure_error",
             Case::Dambreak2d { .. } => "front_mm_mean_rel",
+            Case::WetDambreak2d { .. } => "bore_front_mean_rel",
             Case::YehPetroff { .. } => "force_n",
             Case::Pump { .. } => "head_error",
         };
@@ -266,6 +306,12 @@ impl Evaluator {
                     self.pump_window.push(r);
                 }
             }
+            Case::WetDambreak2d { gate_x, h0, h1, .. } => {
+                let g = sim.setup().physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let (Some(st), true) = (Stoker::new(*h0, *h1, g), t > 0.0) else { return };
+                let (front, plateau) = wet_bed_front_and_plateau(&sim.fluid_snapshot().pos, self.dp, *gate_x, &st, t);
+                self.series.push((t, [front, plateau, st.bore_speed * t, st.h2]));
+            }
             Case::YehPetroff { body, .. } => {
                 let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
                 let u = self.probe.map(|p| sim.probe(p).velocity[0]).unwrap_or(f64::NAN);
@@ -329,6 +375,37 @@ impl Evaluator {
                             out.push(("front_error_mm".into(), abs_mm.iter().sum::<f64>() / abs_mm.len() as f64));
                         }
                     }
+                }
+            }
+            Case::WetDambreak2d { h0, h1, window, arrival_at, .. } => {
+                let g = sim.setup().physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let Some(st) = Stoker::new(*h0, *h1, g) else { return out };
+                if let Some(x) = arrival_at {
+                    let front: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
+                    if let Some(t) = first_crossing_time(&front, *x) {
+                        out.push(("arrival_time_s".into(), t));
+                    }
+                    out.push(("stoker_arrival_time_s".into(), x / st.bore_speed));
+                }
+                let w: Vec<&(f64, [f64; 4])> = self.series.iter().filter(|(t, _)| *t >= window[0] && *t <= window[1]).collect();
+                if w.len() >= 2 {
+                    let n = w.len() as f64;
+                    let front_rel = w.iter().map(|(t, v)| (v[0] - st.bore_speed * t).abs() / (st.bore_speed * t)).sum::<f64>() / n;
+                    let depth_rel = w.iter().map(|(_, v)| (v[1] - st.h2).abs() / st.h2).sum::<f64>() / n;
+                    // Least-squares slope of the front against time.
+                    let (tm, xm) = (w.iter().map(|s| s.0).sum::<f64>() / n, w.iter().map(|s| s.1[0]).sum::<f64>() / n);
+                    let num: f64 = w.iter().map(|(t, v)| (t - tm) * (v[0] - xm)).sum();
+                    let den: f64 = w.iter().map(|(t, _)| (t - tm).powi(2)).sum();
+                    let speed = if den > 0.0 { num / den } else { f64::NAN };
+                    out.extend([
+                        ("bore_front_mean_rel".into(), front_rel),
+                        ("bore_speed_m_s".into(), speed),
+                        ("bore_speed_error".into(), (speed - st.bore_speed).abs() / st.bore_speed),
+                        ("stoker_bore_speed_m_s".into(), st.bore_speed),
+                        ("plateau_depth_m".into(), w.iter().map(|s| s.1[1]).sum::<f64>() / n),
+                        ("plateau_depth_error".into(), depth_rel),
+                        ("window_samples".into(), n),
+                    ]);
                 }
             }
             Case::Pump { euler, catalogue, .. } => {
@@ -418,9 +495,36 @@ impl Evaluator {
     pub fn series_columns(&self) -> &'static [&'static str] {
         match self.case {
             Case::Dambreak2d { .. } => &["front_m"],
+            Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m"],
             Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s"],
             Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w"],
             Case::None | Case::Poiseuille { .. } | Case::Couette { .. } | Case::StillWater { .. } => &[],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wet_bed_front_and_plateau_read_a_lattice_filled_to_stokers_profile() {
+        let st = Stoker::new(0.3, 0.01, 9.81).expect("solution");
+        let (dp, gate, t) = (0.0025, 0.4, 0.25);
+        // Particles on a dp lattice up to the exact depth, from the back wall to 1.6 m.
+        let mut pos = Vec::new();
+        for i in 0..640 {
+            let x = (i as f64 + 0.5) * dp;
+            let h = st.state(x - gate, t).0;
+            for j in 0..((h / dp).round() as usize) {
+                pos.push([x, (j as f64 + 0.5) * dp, 0.0]);
+            }
+        }
+        let (front, plateau) = wet_bed_front_and_plateau(&pos, dp, gate, &st, t);
+        assert!((front - st.bore_speed * t).abs() <= dp, "front {front} against {}", st.bore_speed * t);
+        assert!((plateau - st.h2).abs() <= dp, "plateau {plateau} against {}", st.h2);
+        // Without the bore (bed depth everywhere downstream) there is no front.
+        let bed: Vec<[f64; 3]> = pos.iter().copied().filter(|p| p[0] < gate || p[1] < 0.01).collect();
+        assert_eq!(wet_bed_front_and_plateau(&bed, dp, gate, &st, t).0, 0.0);
     }
 }
