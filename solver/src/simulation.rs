@@ -188,13 +188,15 @@ impl<D: Dim> Simulation<D> {
         Ok(())
     }
 
-    /// Give the fluid the hydrostatic density of a still free surface at height `surface`
-    /// along gravity (m), so that a column starts near equilibrium:
-    /// `rho = rho0 (1 + rho0 |g| depth / B)^(1/gamma)`.
-    pub fn set_hydrostatic_density(&mut self, surface: f64) {
+    /// Give the fluid and the boundary particles the hydrostatic density of a still free
+    /// surface at height `surface` along gravity (m), plus a uniform pressure `p0` (Pa), so that
+    /// a column starts near equilibrium: `rho = rho0 (1 + (rho0 |g| depth + p0) / B)^(1/gamma)`.
+    /// Without gravity only `p0` is applied.
+    pub fn set_hydrostatic_density(&mut self, surface: f64, p0: f64) {
         let g = self.setup.physics.gravity;
         let gm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
         if gm == 0.0 {
+            self.set_uniform_pressure(p0);
             return;
         }
         let up = [-g[0] / gm, -g[1] / gm, -g[2] / gm];
@@ -204,10 +206,21 @@ impl<D: Dim> Simulation<D> {
                 let a = p.to3();
                 let height = up[0] * a[0] + up[1] * a[1] + up[2] * a[2];
                 let depth = (surface - height).max(0.0);
-                let rho = c.density_for_pressure(c.rho0 as f64 * gm * depth + c.p_background as f64) as Real;
+                let rho = c.density_for_pressure(c.rho0 as f64 * gm * depth + c.p_background as f64 + p0) as Real;
                 set.rho[i] = rho;
                 set.rho_prev[i] = rho;
             }
+        }
+    }
+
+    /// Set every fluid and boundary particle to the density of pressure `p` (Pa, on top of the
+    /// background pressure); both Verlet levels are set.
+    pub fn set_uniform_pressure(&mut self, p: f64) {
+        let c = self.consts;
+        let rho = c.density_for_pressure(p + c.p_background as f64) as Real;
+        for set in [&mut self.fluid, &mut self.bound] {
+            set.rho.fill(rho);
+            set.rho_prev.fill(rho);
         }
     }
 

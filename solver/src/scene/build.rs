@@ -181,8 +181,11 @@ impl Scene {
                 allowed: "generate no fluid particles at this dp".into(),
             });
         }
-        if let Some(z) = self.initial.hydrostatic_surface {
-            sim.set_hydrostatic_density(z);
+        let p0 = self.initial.pressure.unwrap_or(0.0);
+        match self.initial.hydrostatic_surface {
+            Some(z) => sim.set_hydrostatic_density(z, p0),
+            None if p0 != 0.0 => sim.set_uniform_pressure(p0),
+            None => {}
         }
         self.apply_profiles(&mut sim, 0.0)?;
         Ok(sim)

@@ -235,6 +235,12 @@ pub struct InitialSpec {
     /// Start with the hydrostatic density of a free surface at this height (m, along -g).
     #[serde(default)]
     pub hydrostatic_surface: Option<f64>,
+    /// Start every fluid and boundary particle at this pressure (Pa; added to the hydrostatic
+    /// pressure when both are given). A closed loop between pressure zones should start at the
+    /// zones' pressure: fluid left at rest density meets buffers several bar above it, and
+    /// velocity-driven buffers hold that jump at their interfaces instead of relaxing it.
+    #[serde(default)]
+    pub pressure: Option<f64>,
 }
 
 /// One part of a body's boundary particles.
@@ -545,6 +551,9 @@ impl Scene {
         }
         let n = &self.numerics;
         c.range("numerics.dp", n.dp, 0.0, 10.0, true)?;
+        if let Some(p) = self.initial.pressure {
+            c.range("initial.pressure", p, 0.0, 1.0e8, false)?;
+        }
         c.range("numerics.coefh", n.coefh, 0.5, 3.0, false)?;
         match n.time_step {
             TimeStep::Variable { cfl } => c.range("numerics.time_step.cfl", cfl, 0.0, 1.0, true)?,
