@@ -23,12 +23,10 @@ fn main() {
         std::process::exit(2)
     });
     if let Some(dp) = opt("--dp") {
-        // The spacing decides what the scene accepts (gaps, slits, layers): check it again.
-        scene.numerics.dp = dp;
-        if let Err(e) = scene.validate() {
+        scene = scene.with_dp(dp).unwrap_or_else(|e| {
             eprintln!("error (with --dp {dp}): {e}");
-            std::process::exit(2);
-        }
+            std::process::exit(2)
+        });
     }
     let mut sim = build(&scene).unwrap_or_else(|e| {
         eprintln!("error: {e}");

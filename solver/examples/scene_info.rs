@@ -30,12 +30,10 @@ fn main() {
         }
     };
     if let Some(d) = dp {
-        // The spacing decides what the scene accepts (gaps, slits, layers): check it again.
-        scene.numerics.dp = d;
-        if let Err(e) = scene.validate() {
+        scene = scene.with_dp(d).unwrap_or_else(|e| {
             eprintln!("error (with --dp {d}): {e}");
-            std::process::exit(2);
-        }
+            std::process::exit(2)
+        });
     }
     let t0 = std::time::Instant::now();
     let sim = match build(&scene) {

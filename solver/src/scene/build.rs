@@ -181,11 +181,10 @@ impl Scene {
                 allowed: "generate no fluid particles at this dp".into(),
             });
         }
-        let p0 = self.initial.pressure.unwrap_or(0.0);
-        match self.initial.hydrostatic_surface {
-            Some(z) => sim.set_hydrostatic_density(z, p0),
-            None if p0 != 0.0 => sim.set_uniform_pressure(p0),
-            None => {}
+        match (self.initial.hydrostatic_surface, self.initial.pressure) {
+            (Some(z), p) => sim.set_hydrostatic_density(z, p.unwrap_or(0.0)),
+            (None, Some(p)) => sim.set_uniform_pressure(p),
+            (None, None) => {}
         }
         self.apply_profiles(&mut sim, 0.0)?;
         Ok(sim)

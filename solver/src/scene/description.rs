@@ -537,6 +537,14 @@ impl Scene {
         Scene::from_toml(&text, &path.display().to_string(), &base)
     }
 
+    /// The same scene at spacing `dp` (m), checked again: the spacing decides what a scene
+    /// accepts (gaps, slits, wall layers).
+    pub fn with_dp(mut self, dp: f64) -> Result<Scene> {
+        self.numerics.dp = dp;
+        self.validate()?;
+        Ok(self)
+    }
+
     /// Serialise back to TOML (what the node stores as MCAP metadata).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()

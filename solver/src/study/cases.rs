@@ -142,8 +142,10 @@ pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &St
     let depth = |i: usize| count[i] as f64 * dp;
     let threshold = 0.5 * (st.h1 + st.h2);
     let front = (0..n).rev().find(|&i| depth(i) > threshold).map_or(0.0, |i| (i + 1) as f64 * dp);
-    let (a, b) = st.plateau(t);
-    let (a, b) = (a.max(0.0) + 0.25 * (b - a.max(0.0)), b - 0.25 * (b - a.max(0.0)));
+    let (tail, bore) = st.plateau(t);
+    let tail = tail.max(0.0);
+    let quarter = 0.25 * (bore - tail);
+    let (a, b) = (tail + quarter, bore - quarter);
     let cols: Vec<usize> = (0..n).filter(|&i| ((i as f64 + 0.5) * dp) >= a && ((i as f64 + 0.5) * dp) <= b).collect();
     let plateau = if cols.is_empty() { f64::NAN } else { cols.iter().map(|&i| depth(i)).sum::<f64>() / cols.len() as f64 };
     (front, plateau)
@@ -166,6 +168,8 @@ pub struct Evaluator {
     /// Pump case: the two sections and the readings inside the window.
     pump_sections: Option<(Section, Section)>,
     pump_window: Vec<PumpReading>,
+    /// Wet-bed case: Stoker's solution for the scene's depths and gravity.
+    stoker: Option<Stoker>,
     /// The metric the charts use as "the error" of this case.
     pub primary: &'static str,
 }
@@ -198,6 +202,10 @@ impl Evaluator {
             _ => Vec::new(),
         };
         let g = scene.physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let stoker = match case {
+            Case::WetDambreak2d { h0, h1, .. } => Stoker::new(*h0, *h1, g),
+            _ => None,
+        };
         Evaluator {
             case: case.clone(),
             dp: scene.numerics.dp,
@@ -209,6 +217,7 @@ impl Evaluator {
             p_scale: scene.physics.rho0 * scene.physics.speed_ref * scene.physics.speed_ref.max(if g > 0.0 { 0.0 } else { 1.0 }),
             pump_sections,
             pump_window: Vec::new(),
+            stoker,
             primary,
         }
     }
@@ -306,9 +315,8 @@ impl Evaluator {
                     self.pump_window.push(r);
                 }
             }
-            Case::WetDambreak2d { gate_x, h0, h1, .. } => {
-                let g = sim.setup().physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
-                let (Some(st), true) = (Stoker::new(*h0, *h1, g), t > 0.0) else { return };
+            Case::WetDambreak2d { gate_x, .. } => {
+                let (Some(st), true) = (self.stoker, t > 0.0) else { return };
                 let (front, plateau) = wet_bed_front_and_plateau(&sim.fluid_snapshot().pos, self.dp, *gate_x, &st, t);
                 self.series.push((t, [front, plateau, st.bore_speed * t, st.h2]));
             }
@@ -377,9 +385,8 @@ impl Evaluator {
                     }
                 }
             }
-            Case::WetDambreak2d { h0, h1, window, arrival_at, .. } => {
-                let g = sim.setup().physics.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
-                let Some(st) = Stoker::new(*h0, *h1, g) else { return out };
+            Case::WetDambreak2d { window, arrival_at, .. } => {
+                let Some(st) = self.stoker else { return out };
                 if let Some(x) = arrival_at {
                     let front: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
                     if let Some(t) = first_crossing_time(&front, *x) {

@@ -98,7 +98,7 @@ fn scatter(
 
 /// Every run's time series, one panel per column of the case, one line per run.
 fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
-    let cols = records.iter().map(|r| r.series_columns).max_by_key(|c| c.len()).unwrap_or(&[]);
+    let cols = super::run::series_columns(records);
     let runs: Vec<&RunRecord> = records.iter().filter(|r| !r.series.is_empty()).collect();
     if cols.is_empty() || runs.is_empty() {
         return Ok(());

@@ -74,6 +74,11 @@ pub struct RunRecord {
     pub series_columns: &'static [&'static str],
 }
 
+/// The widest set of series columns among the runs (a failed build has none).
+pub(crate) fn series_columns(records: &[RunRecord]) -> &'static [&'static str] {
+    records.iter().map(|r| r.series_columns).max_by_key(|c| c.len()).unwrap_or(&[])
+}
+
 impl RunRecord {
     /// A metric by name.
     pub fn metric(&self, name: &str) -> Option<f64> {
@@ -301,7 +306,7 @@ fn write_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std:
 /// Every run's time series in one long-format file: the run's axis labels, then time and the
 /// case's columns.
 fn write_series_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std::io::Result<()> {
-    let cols = records.iter().map(|r| r.series_columns).max_by_key(|c| c.len()).unwrap_or(&[]);
+    let cols = series_columns(records);
     let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
     head.push("t_s".into());
     head.extend(cols.iter().map(|c| c.to_string()));
