@@ -155,11 +155,21 @@ fn default_data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
 }
 
+/// Columns of a case's sampled series (the widest case's count).
+pub const SERIES_WIDTH: usize = 6;
+
+/// A series row from the case's filled columns, zero after them.
+fn row(v: &[f64]) -> [f64; SERIES_WIDTH] {
+    let mut r = [0.0; SERIES_WIDTH];
+    r[..v.len()].copy_from_slice(v);
+    r
+}
+
 /// Collects a case's time series during a run and computes its error measures at the end.
 pub struct Evaluator {
     case: Case,
     dp: f64,
-    series: Vec<(f64, [f64; 4])>,
+    series: Vec<(f64, [f64; SERIES_WIDTH])>,
     extra: Vec<(String, f64)>,
     pending_times: Vec<f64>,
     probe: Option<[f64; 3]>,
@@ -168,6 +178,9 @@ pub struct Evaluator {
     /// Pump case: the two sections and the readings inside the window.
     pump_sections: Option<(Section, Section)>,
     pump_window: Vec<PumpReading>,
+    /// Pump case: per open-boundary zone, its name and its (zone pressure, pressure of the
+    /// fluid in front) at each sample inside the window (Pa).
+    pump_zones: Vec<(String, Vec<(f64, f64)>)>,
     /// Wet-bed case: Stoker's solution for the scene's depths and gravity.
     stoker: Option<Stoker>,
     /// The metric the charts use as "the error" of this case.
@@ -217,6 +230,7 @@ impl Evaluator {
             p_scale: scene.physics.rho0 * scene.physics.speed_ref * scene.physics.speed_ref.max(if g > 0.0 { 0.0 } else { 1.0 }),
             pump_sections,
             pump_window: Vec::new(),
+            pump_zones: Vec::new(),
             stoker,
             primary,
         }
@@ -289,7 +303,7 @@ impl Evaluator {
             Case::Dambreak2d { .. } => {
                 let snap = sim.fluid_snapshot();
                 let xf = snap.pos.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * self.dp;
-                self.series.push((t, [xf, 0.0, 0.0, 0.0]));
+                self.series.push((t, row(&[xf])));
             }
             Case::Pump { shaft, depth_2d, window, dz, euler, .. } => {
                 let Some((ss, sd)) = &self.pump_sections else { return };
@@ -310,20 +324,28 @@ impl Evaluator {
                     dz: *dz,
                 };
                 let p = r.point(sim.setup().physics.rho0, euler.as_ref());
-                self.series.push((t, [r.q_discharge * 3600.0, p.head, torque, p.shaft_power]));
+                let kpa = |p: f64| p / 1000.0;
+                self.series.push((t, row(&[r.q_discharge * 3600.0, p.head, torque, p.shaft_power, kpa(vs.pressure), kpa(vd.pressure)])));
                 if t >= window[0] && t <= window[1] {
                     self.pump_window.push(r);
+                    let zones = sim.open_boundary_states();
+                    if self.pump_zones.is_empty() {
+                        self.pump_zones = zones.iter().map(|(n, _, _)| (n.clone(), Vec::new())).collect();
+                    }
+                    for ((_, samples), (_, _, st)) in self.pump_zones.iter_mut().zip(&zones) {
+                        samples.push((st.pressure, st.front_pressure));
+                    }
                 }
             }
             Case::WetDambreak2d { gate_x, .. } => {
                 let (Some(st), true) = (self.stoker, t > 0.0) else { return };
                 let (front, plateau) = wet_bed_front_and_plateau(&sim.fluid_snapshot().pos, self.dp, *gate_x, &st, t);
-                self.series.push((t, [front, plateau, st.bore_speed * t, st.h2]));
+                self.series.push((t, row(&[front, plateau, st.bore_speed * t, st.h2])));
             }
             Case::YehPetroff { body, .. } => {
                 let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
                 let u = self.probe.map(|p| sim.probe(p).velocity[0]).unwrap_or(f64::NAN);
-                self.series.push((t, [fx, if u.is_finite() { u } else { 0.0 }, 0.0, 0.0]));
+                self.series.push((t, row(&[fx, if u.is_finite() { u } else { 0.0 }])));
             }
         }
     }
@@ -394,7 +416,7 @@ impl Evaluator {
                     }
                     out.push(("stoker_arrival_time_s".into(), x / st.bore_speed));
                 }
-                let w: Vec<&(f64, [f64; 4])> = self.series.iter().filter(|(t, _)| *t >= window[0] && *t <= window[1]).collect();
+                let w: Vec<&(f64, [f64; SERIES_WIDTH])> = self.series.iter().filter(|(t, _)| *t >= window[0] && *t <= window[1]).collect();
                 if w.len() >= 2 {
                     let n = w.len() as f64;
                     let front_rel = w.iter().map(|(t, v)| (v[0] - st.bore_speed * t).abs() / (st.bore_speed * t)).sum::<f64>() / n;
@@ -440,7 +462,16 @@ impl Evaluator {
                     ("hydraulic_power_kw".into(), ph),
                     ("efficiency".into(), eta),
                     ("euler_power_kw".into(), pe),
+                    ("p_suction_kpa".into(), mean_sd(w.iter().map(|r| r.p_suction / 1000.0)).0),
+                    ("p_discharge_kpa".into(), mean_sd(w.iter().map(|r| r.p_discharge / 1000.0)).0),
                 ]);
+                // The head budget at the zones: each zone's pressure (an outlet's includes its
+                // valve drop) and the fluid's in front of it, so that a jump at an interface
+                // or a loss between a zone and its flange shows as a difference of two means.
+                for (name, samples) in &self.pump_zones {
+                    out.push((format!("zone_{name}_kpa"), mean_sd(samples.iter().map(|s| s.0 / 1000.0)).0));
+                    out.push((format!("zone_{name}_front_kpa"), mean_sd(samples.iter().map(|s| s.1 / 1000.0)).0));
+                }
                 if let Some(c) = catalogue {
                     out.extend([
                         ("flow_error".into(), (q - c.flow_m3h).abs() / c.flow_m3h),
@@ -492,8 +523,9 @@ impl Evaluator {
     }
 
     /// The sampled series (time, values) for plotting: dam-break front (m); force (N) and
-    /// velocity (m/s); or pump flow (m^3/h), head (m), torque (N m) and shaft power (W).
-    pub fn series(&self) -> &[(f64, [f64; 4])] {
+    /// velocity (m/s); or pump flow (m^3/h), head (m), torque (N m), shaft power (W) and the
+    /// two flange pressures (kPa). Unused columns are zero.
+    pub fn series(&self) -> &[(f64, [f64; SERIES_WIDTH])] {
         &self.series
     }
 
@@ -504,7 +536,7 @@ impl Evaluator {
             Case::Dambreak2d { .. } => &["front_m"],
             Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m"],
             Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s"],
-            Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w"],
+            Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w", "p_suction_kpa", "p_discharge_kpa"],
             Case::None | Case::Poiseuille { .. } | Case::Couette { .. } | Case::StillWater { .. } => &[],
         }
     }

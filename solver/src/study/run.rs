@@ -69,7 +69,7 @@ pub struct RunRecord {
     /// Outcome.
     pub outcome: Outcome,
     /// The case's sampled time series: (time, values), named by `series_columns`.
-    pub series: Vec<(f64, [f64; 4])>,
+    pub series: Vec<(f64, [f64; super::cases::SERIES_WIDTH])>,
     /// Names (with units) of the filled columns of `series`.
     pub series_columns: &'static [&'static str],
 }
