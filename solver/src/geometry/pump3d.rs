@@ -651,8 +651,8 @@ mod tests {
 
     #[test]
     fn wetted_volume_matches_the_design() {
-        // Volume of the wet nodes against the analytic volume of the passage, volute, channel
-        // and pipes, within 6 % at 4 mm (lattice surface error).
+        // Volume of the wet nodes against the design volume of the passage, volute, channel
+        // and pipes, within 3 % at 4 mm (lattice surface error).
         let p = catalogue();
         let dp = 0.004;
         let wet = p.wet_nodes(&lat(dp)).len() as f64 * dp.powi(3);
@@ -686,10 +686,31 @@ mod tests {
                 p.blades as f64 * p.blade_layers as f64 * dp * p.width_at(r) * (r2 - r1) / n as f64 / prof.beta_at(r).sin()
             })
             .sum();
-        // The diffuser's blended section: between the throat rectangle and the circle.
-        let (lo, hi) = (w * p.volute_width, pipe_area);
-        let approx = passage + ring + spiral + suction + discharge - blade_volume;
-        let (min, max) = (approx + lo * p.diffuser_length, approx + hi * p.diffuser_length);
-        assert!(wet > 0.94 * min && wet < 1.06 * max, "wet {wet} outside [{min}, {max}]");
+        // The diffuser's blended section (no closed form): midpoint quadrature of the channel
+        // predicate over its length and a (u, zeta) box that holds both ends' sections.
+        let (er, et) = p.tongue_frame();
+        let (na, nu) = (100, 200);
+        let (u_max, z_max) = (p.throat_width.max(p.d_discharge), 0.5 * p.volute_width.max(p.d_discharge));
+        let (da, du, dz) = (p.diffuser_length / na as f64, u_max / nu as f64, 2.0 * z_max / nu as f64);
+        let mut diffuser = 0.0;
+        for i in 0..na {
+            let a = (i as f64 + 0.5) * da;
+            for j in 0..nu {
+                let u = (j as f64 + 0.5) * du + p.r3() + p.tongue_thickness;
+                for k in 0..nu {
+                    let z = -z_max + (k as f64 + 0.5) * dz;
+                    let q = [p.center[0] + a * et[0] + u * er[0], p.center[1] + a * et[1] + u * er[1], p.center[2] + z];
+                    if p.in_discharge(q) {
+                        diffuser += da * du * dz;
+                    }
+                }
+            }
+        }
+        // Its section lies between the throat rectangle's and the pipe's areas.
+        let (lo, hi) = (w * p.volute_width * p.diffuser_length, pipe_area * p.diffuser_length);
+        assert!(diffuser > lo.min(hi) && diffuser < lo.max(hi), "diffuser {diffuser} outside [{lo}, {hi}]");
+        let design = passage + ring + spiral + suction + discharge + diffuser - blade_volume;
+        let rel = wet / design - 1.0;
+        assert!(rel.abs() < 0.03, "wet {wet} against the design's {design}: {:+.2} %", 100.0 * rel);
     }
 }
