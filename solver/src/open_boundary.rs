@@ -109,6 +109,24 @@ impl ZoneSurface {
         }
     }
 
+    /// Is `p` within `reach` (m) of the buffer, a layer `depth` (m) deep behind the surface
+    /// (laterally as well: walls lie just outside a plane's `half_width`)?
+    pub fn near_buffer(&self, p: [f64; 3], depth: f64, reach: f64) -> bool {
+        match self {
+            ZoneSurface::Plane { point, normal, half_width } => {
+                let n = unit(*normal);
+                let d = [p[0] - point[0], p[1] - point[1], p[2] - point[2]];
+                let dn = dot3(d, n);
+                let lat = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
+                dn >= -depth - reach && dn <= reach && dot3(lat, lat).sqrt() <= half_width + reach
+            }
+            ZoneSurface::Ring { .. } => {
+                let (d, _) = self.locate(p);
+                d >= -depth - reach && d <= reach
+            }
+        }
+    }
+
     /// `p` moved by `s` (m) along the normal field (negative: away from the domain).
     pub fn displace(&self, p: [f64; 3], s: f64) -> [f64; 3] {
         let n = self.normal_at(p);
@@ -470,12 +488,28 @@ impl<D: Dim> Simulation<D> {
             D::narrow(D::P::from3([u * n[0], u * n[1], u * n[2]]))
         };
 
+        // Fixed-wall particles within a kernel support of the buffer carry the fluid's front
+        // density (every zone but the density-coupled ones, whose results rest on the old
+        // behaviour: the 2D pump). Without it their continuity sum sees the fluid on one side
+        // only (the buffer is not their neighbour), moving towards an outlet's walls or away
+        // from an inlet's, so they compress or expand without bound: in a walled 2D channel the
+        // wall beside the outlet surface reached 500 kPa on a 60 kPa level and throttled the
+        // column flow to 77 % of the analytic speed (test `walls_beside_the_zones_...`).
+        let wall_near: Vec<bool> = if spec.coupling == PressureCoupling::Gradient {
+            self.bodies.iter().map(|b| !b.open_boundary && b.kind == BodyMotionKind::Fixed).collect()
+        } else {
+            Vec::new()
+        };
         // Move the buffer particles along the normal field, then create or delete.
         let mut new_fluid: Vec<(D::P, D::V)> = Vec::new();
         let mut keep_bound: Vec<u32> = Vec::with_capacity(self.bound.len());
         let b = &mut self.bound;
         for i in 0..b.len() {
             if b.body[i] != body {
+                if wall_near.get(b.body[i] as usize).copied().unwrap_or(false) && surf.near_buffer(b.pos64[i].to3(), depth, slab) {
+                    b.rho[i] = rho_front as Real;
+                    b.rho_prev[i] = rho_front as Real;
+                }
                 keep_bound.push(i as u32);
                 continue;
             }

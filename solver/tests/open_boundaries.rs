@@ -7,10 +7,13 @@
 use pumpsph_solver::scene::Scene;
 use pumpsph_solver::D2;
 
-/// The `[scene]`, `[numerics]` and `[physics]` tables both channels share: 2D, dp 1 cm, no
-/// gravity, c0 = 20 `speed_ref`, light artificial viscosity, density diffusion, and a background
+/// Light artificial viscosity (alpha 0.02).
+const ARTIFICIAL: &str = r#"{ model = "artificial", alpha = 0.02 }"#;
+
+/// The `[scene]`, `[numerics]` and `[physics]` tables the channels share: 2D, dp 1 cm, no
+/// gravity, c0 = 20 `speed_ref`, the given viscosity, density diffusion, and a background
 /// pressure (it keeps the start-up expansion wave out of the tensile range).
-fn header(name: &str, speed_ref: f64, background: f64) -> String {
+fn header(name: &str, speed_ref: f64, background: f64, viscosity: &str) -> String {
     format!(
         r#"
 [scene]
@@ -22,7 +25,7 @@ dp = 0.01
 gravity = [0.0, 0.0, 0.0]
 speed_ref = {speed_ref}
 coefsound = 20.0
-viscosity = {{ model = "artificial", alpha = 0.02 }}
+viscosity = {viscosity}
 density_diffusion = {{ model = "molteni2009", delta = 0.1 }}
 background_pressure = {background}
 "#
@@ -57,7 +60,7 @@ center = [0.3, 0.05, 0.0]
 normal = [1.0, 0.0, 0.0]
 outline = {{ shape = "rectangle", u = [0.0, 1.0, 0.0], half_u = 0.06 }}
 "#,
-        header("channel", 1.0, 2.0e4)
+        header("channel", 1.0, 2.0e4, ARTIFICIAL)
     );
     Scene::from_toml(&text, "channel.toml", std::path::Path::new(".")).expect("scene")
 }
@@ -90,10 +93,11 @@ fn fixed_inlet_and_extrapolated_outlet_carry_the_prescribed_flux() {
     let expected = u * height;
     let states: Vec<_> = sim.open_boundaries().map(|(s, st)| (s.name.clone(), st.clone())).collect();
     println!("mid-section Q = {q:.5} m^2/s (expected {expected:.5}); fluid {n0} -> {n1}; zones {states:?}");
-    // Tolerance 4 %: the planar inlet deletes fluid that flows back into it (about 3 % of the
-    // nominal flux here, `backflow` below), so the channel carries 97 % of u h. Measured
-    // 2.4-3.0 % low; the spread comes from rounding alone (same scene, particles summed in
-    // another order). A fixed-density inlet delivered 30 % too little and failed this.
+    // Tolerance 4 %: the planar inlet deletes fluid that flows back into it (`backflow`
+    // below). Measured 0.2 % low with 11 particles deleted (2026-12-16); 2.4-3.0 % low before
+    // the walls beside the zones carried the front density, the spread from rounding alone
+    // (same scene, particles summed in another order). A fixed-density inlet delivered 30 %
+    // too little and failed this.
     assert!((q - expected).abs() < 0.04 * expected, "flux {q} vs {expected} (tolerance 4 %)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
     let created = states[0].1.transferred as f64;
@@ -109,8 +113,10 @@ fn fixed_inlet_and_extrapolated_outlet_carry_the_prescribed_flux() {
 /// pressure outlet (`p_bg`, zeta 4): a 2D channel periodic across, so no walls, 0.5 m between
 /// the zone surfaces. The analytic column `rho L dU/dt = dp - zeta rho U^2 / 2` gives
 /// `U(t) = U_inf tanh(t / tau)` with `U_inf = sqrt(2 dp / (zeta rho))` = 2.236 m/s and
-/// `tau = rho L U_inf / dp` = 0.112 s.
-fn column(background: f64, coupling: &str) -> Scene {
+/// `tau = rho L U_inf / dp` = 0.112 s. With `walls` the channel is closed across by fixed
+/// walls 3 layers thick instead, 0.11 m apart, with laminar viscosity (its boundary layers,
+/// `sqrt(nu t)` < 1 mm, leave the column's analytic speed within a fraction of a per cent).
+fn column(background: f64, coupling: &str, walls: bool) -> Scene {
     let (p_in, p_out) = (background + 1.0e4, background);
     let section = |name: &str, x: f64| {
         format!(
@@ -119,10 +125,7 @@ fn column(background: f64, coupling: &str) -> Scene {
     };
     let text = format!(
         r#"{}
-[domain]
-lo = [-0.1, 0.0, 0.0]
-hi = [0.7, 0.0999, 0.0]
-periodic_y = [0.0, 0.1]
+{}
 [[open_boundaries]]
 name = "in"
 kind = "inlet"
@@ -138,15 +141,32 @@ throttle_zeta = 4.0
 relaxation = 0.005
 coupling = "{coupling}"
 [[fluid]]
-shapes = [{{ type = "box", lo = [0.05, 0.0, 0.0], hi = [0.55, 0.095, 0.0] }}]
+shapes = [{{ type = "box", lo = [0.05, 0.0, 0.0], hi = [0.55, {}, 0.0] }}]
 {}{}{}"#,
-        header("column", 3.0, background),
+        header("column", 3.0, background, if walls { LAMINAR } else { ARTIFICIAL }),
+        if walls { WALLED } else { PERIODIC },
+        if walls { 0.1 } else { 0.095 },
         section("near_in", 0.1),
         section("mid", 0.3),
         section("near_out", 0.5)
     );
     Scene::from_toml(&text, "column.toml", std::path::Path::new(".")).expect("scene")
 }
+
+/// Laminar viscosity with SPS, water's.
+const LAMINAR: &str = r#"{ model = "laminar", nu = 1.0e-6, sps = true }"#;
+
+/// The column's domain periodic across (no walls).
+const PERIODIC: &str = "[domain]\nlo = [-0.1, 0.0, 0.0]\nhi = [0.7, 0.0999, 0.0]\nperiodic_y = [0.0, 0.1]";
+
+/// The column between walls, open at both ends behind the zones.
+const WALLED: &str = r#"[domain]
+lo = [-0.1, -0.1, 0.0]
+hi = [0.7, 0.2, 0.0]
+[[bodies]]
+name = "walls"
+motion = "fixed"
+parts = [{ kind = "tank_walls", lo = [-0.05, -0.03, 0.0], hi = [0.65, 0.13, 0.0], layers = 3, open = ["-x", "+x"] }]"#;
 
 #[derive(Debug, Default)]
 struct ColumnRun {
@@ -201,7 +221,7 @@ fn a_pressure_difference_drives_the_analytic_column_flow_whatever_the_pressure_l
     let displacement = u_inf * tau * (0.2 / tau).cosh().ln();
     // The same drive on a 20 kPa and on a 60 kPa background: the level must not matter.
     for background in [2.0e4, 6.0e4] {
-        let r = run_column(&column(background, "gradient"));
+        let r = run_column(&column(background, "gradient", false));
         println!("background {background} Pa: {r:?}; analytic U_inf {u_inf:.3} m/s, displacement to 0.2 s {displacement:.4} m");
         // Measured (2026-12-16, 20 and 60 kPa): steady speed +2.6 % and +0.2 %, displacement
         // +3.9 % and +9.2 %; fluid 5 cm in front of the inlet 0.25 and 0.70 kPa above it, in
@@ -220,8 +240,26 @@ fn density_coupled_zones_hold_a_pressure_jump_on_a_high_background() {
     // a jump of about 5 kPa (half the drive) and the column starts 94 % short (measured
     // 2026-12-16: steady 1.32 m/s of 2.236, displacement 0.018 m of 0.281 m by 0.2 s, fluid in
     // front of the outlet 5.4 kPa above it).
-    let r = run_column(&column(6.0e4, "density"));
+    let r = run_column(&column(6.0e4, "density", false));
     println!("density coupling, 60 kPa background: {r:?}");
     assert!(r.speed < 0.7 * 2.236, "the density coupling now carries the column flow ({} m/s): update PressureCoupling's docs", r.speed);
     assert!(r.p_near_out - r.p_zone_out > 0.2e4, "no outlet jump: fluid {} vs zone {}", r.p_near_out, r.p_zone_out);
+}
+
+#[test]
+fn walls_beside_the_zones_leave_the_column_flow_analytic() {
+    // The same column between walls. The wall particles beside a zone's buffer see the fluid
+    // on one side only; before they carried the zone's front density, the wall beside the
+    // outlet compressed to 500 kPa on the 60 kPa level and the column ran at 1.72 m/s, 23 %
+    // short (measured 2026-12-16). With it: 2.274 m/s (+1.7 %), the fluid 5 cm in front of the
+    // inlet 0.28 kPa below it and in front of the outlet 0.24 kPa below the valve. Tolerances
+    // as for the periodic column: 6 % and 10 % of the drive.
+    let u_inf = (2.0 * 1.0e4 / (4.0 * 1000.0_f64)).sqrt();
+    let r = run_column(&column(6.0e4, "gradient", true));
+    let height = 0.11 / 0.1; // run_column divides the flow by 0.1 m; the walls are 0.11 m apart
+    let speed = r.speed / height;
+    println!("walled column, 60 kPa background: {r:?}; speed {speed:.3} m/s against {u_inf:.3}");
+    assert!((speed - u_inf).abs() < 0.06 * u_inf, "steady speed {speed} vs {u_inf} (tolerance 6 %)");
+    assert!((r.p_near_in - r.p_zone_in).abs() < 1.0e3, "inlet jump: fluid {} vs zone {}", r.p_near_in, r.p_zone_in);
+    assert!((r.p_near_out - r.p_zone_out).abs() < 1.0e3, "outlet jump: fluid {} vs zone {}", r.p_near_out, r.p_zone_out);
 }
