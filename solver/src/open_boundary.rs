@@ -82,6 +82,16 @@ fn unit(a: [f64; 3]) -> [f64; 3] {
     }
 }
 
+/// Offset of `p` from a plane through `point` with `normal`: (signed normal distance,
+/// squared in-plane distance).
+fn plane_offset(point: [f64; 3], normal: [f64; 3], p: [f64; 3]) -> (f64, f64) {
+    let n = unit(normal);
+    let d = [p[0] - point[0], p[1] - point[1], p[2] - point[2]];
+    let dn = dot3(d, n);
+    let lat = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
+    (dn, dot3(lat, lat))
+}
+
 impl ZoneSurface {
     /// Unit normal (into the domain) at `p`.
     pub fn normal_at(&self, p: [f64; 3]) -> [f64; 3] {
@@ -96,11 +106,8 @@ impl ZoneSurface {
     pub fn locate(&self, p: [f64; 3]) -> (f64, bool) {
         match self {
             ZoneSurface::Plane { point, normal, half_width } => {
-                let n = unit(*normal);
-                let d = [p[0] - point[0], p[1] - point[1], p[2] - point[2]];
-                let dn = dot3(d, n);
-                let lat = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
-                (dn, dot3(lat, lat) <= half_width * half_width)
+                let (dn, lat2) = plane_offset(*point, *normal, p);
+                (dn, lat2 <= half_width * half_width)
             }
             ZoneSurface::Ring { center, radius } => {
                 let r = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
@@ -114,11 +121,8 @@ impl ZoneSurface {
     pub fn near_buffer(&self, p: [f64; 3], depth: f64, reach: f64) -> bool {
         match self {
             ZoneSurface::Plane { point, normal, half_width } => {
-                let n = unit(*normal);
-                let d = [p[0] - point[0], p[1] - point[1], p[2] - point[2]];
-                let dn = dot3(d, n);
-                let lat = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
-                dn >= -depth - reach && dn <= reach && dot3(lat, lat).sqrt() <= half_width + reach
+                let (dn, lat2) = plane_offset(*point, *normal, p);
+                dn >= -depth - reach && dn <= reach && lat2.sqrt() <= half_width + reach
             }
             ZoneSurface::Ring { .. } => {
                 let (d, _) = self.locate(p);
