@@ -457,35 +457,13 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
         acc.neighbours += n as u32;
         for &k in &buf[..n] {
             let b = s as usize + k as usize;
-            let body = bound.body[b] as usize;
             let dr = pa - (bound.pos[b] + shift);
             let r2 = dr.length_squared();
             let fac = kernel.grad_factor(r2.sqrt());
             let grad = dr * fac;
             let inv_b = inv_rho_b[b];
-            let in_shifting = cfg.shifting && {
-                let moving = body_moving.get(body).copied().unwrap_or(false);
-                (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed)
-            };
-            if cfg.zone_gradient {
-                let vol_b = cfg.mass * inv_b;
-                if body_zone.get(body).copied().unwrap_or(false) {
-                    // A pressure outlet's buffer takes no part in the interaction: the fluid
-                    // ends at the zone's surface, and the zone pressure reaches it through
-                    // `zone_s`. It stays in the shifting sums, which would otherwise push the
-                    // fluid out through the surface faster than it flows (a mass leak: 20 % of
-                    // the 2D pump's fluid in 0.3 s).
-                    acc.zone_body = Some(body as u16);
-                    if in_shifting {
-                        acc.gradc += grad * vol_b;
-                        acc.divr -= dr.dot(grad) * vol_b;
-                        acc.zone_s -= grad * vol_b;
-                    }
-                    continue;
-                }
-                if !in_shifting {
-                    acc.zone_s += grad * vol_b;
-                }
+            if cfg.zone_gradient && zone_pair::<D>(cfg, body_moving, body_zone, bound.body[b] as usize, dr, grad, inv_b, acc) {
+                continue;
             }
             if cfg.track_nearest && r2 < acc.min_bd2 {
                 acc.min_bd2 = r2;
@@ -501,13 +479,56 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
                 let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
                 acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
             }
-            if in_shifting {
+            if cfg.shifting && in_shifting_sums(cfg, body_moving, bound.body[b] as usize) {
                 let vol_b = cfg.mass * inv_b;
                 acc.gradc += grad * vol_b;
                 acc.divr -= dr.dot(grad) * vol_b;
             }
         }
     }
+}
+
+/// Whether the walls of `body` enter the shifting sums (with `cfg.shifting` on).
+#[inline(always)]
+fn in_shifting_sums<V>(cfg: &LoopConfig<V>, body_moving: &[bool], body: usize) -> bool {
+    let moving = body_moving.get(body).copied().unwrap_or(false);
+    (moving && cfg.shift_moving) || (!moving && cfg.shift_fixed)
+}
+
+/// A boundary pair in a scene with gradient-coupled pressure zones: accumulates `zone_s`, and
+/// returns whether the neighbour is a zone's buffer, which takes no part in the interaction.
+/// Kept out of the pair loop's main path so that scenes without such zones pay nothing for it.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn zone_pair<D: Dim>(
+    cfg: &LoopConfig<D::V>,
+    body_moving: &[bool],
+    body_zone: &[bool],
+    body: usize,
+    dr: D::V,
+    grad: D::V,
+    inv_b: Real,
+    acc: &mut FluidOut<D>,
+) -> bool {
+    let in_shifting = cfg.shifting && in_shifting_sums(cfg, body_moving, body);
+    let vol_b = cfg.mass * inv_b;
+    if body_zone.get(body).copied().unwrap_or(false) {
+        // A pressure outlet's buffer takes no part in the interaction: the fluid ends at the
+        // zone's surface, and the zone pressure reaches it through `zone_s`. It stays in the
+        // shifting sums, which would otherwise push the fluid out through the surface faster
+        // than it flows (a mass leak: 20 % of the 2D pump's fluid in 0.3 s).
+        acc.zone_body = Some(body as u16);
+        if in_shifting {
+            acc.gradc += grad * vol_b;
+            acc.divr -= dr.dot(grad) * vol_b;
+            acc.zone_s -= grad * vol_b;
+        }
+        return true;
+    }
+    if !in_shifting {
+        acc.zone_s += grad * vol_b;
+    }
+    false
 }
 
 /// Run the boundary loop over the active boundary particles (`out.len() == bound_active`).
