@@ -134,27 +134,6 @@ impl Block {
         self.len
     }
 
-    /// Evaluate all gathered pairs for particle `a`. `SYM`: also keep what each pair gives
-    /// the neighbour (equal and opposite force, its own continuity, diffusion, shifting and
-    /// strain terms) for [`Block::scatter`], so that each pair is evaluated once for both.
-    #[inline(always)]
-    pub fn evaluate<D: Dim, K: Kernel, const SYM: bool>(
-        &mut self,
-        cfg: &LoopConfig<D::V>,
-        kernel: &K,
-        rho_a: Real,
-        inv_a: Real,
-        p_a: Real,
-        tau_a: &D::T,
-    ) -> BlockSums {
-        match (cfg.hydro_taylor, cfg.shifting) {
-            (true, false) => self.evaluate_with::<D, K, true, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
-            (true, true) => self.evaluate_with::<D, K, true, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
-            (false, false) => self.evaluate_with::<D, K, false, false, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
-            (false, true) => self.evaluate_with::<D, K, false, true, SYM>(cfg, kernel, rho_a, inv_a, p_a, tau_a),
-        }
-    }
-
     /// Add the neighbours' shares of the last symmetric [`Block::evaluate`] to `out`, whose
     /// first entry is the particle with sorted index `offset`.
     #[inline(always)]
@@ -187,11 +166,18 @@ impl Block {
         }
     }
 
-    /// `TAYLOR`: the Fourtakas hydrostatic term by its Taylor form (branch-free) or by `powf`.
-    /// `SHIFT`: compute the shifting sums (a const flag, not a 0/1 factor: without shifting
-    /// they would be a sixth of the lane loop's arithmetic and registers for nothing).
+    /// Evaluate all gathered pairs for particle `a`. `SYM`: also keep what each pair gives
+    /// the neighbour (equal and opposite force, its own continuity, diffusion, shifting and
+    /// strain terms) for [`Block::scatter`], so that each pair is evaluated once for both.
+    /// `TAYLOR`: the Fourtakas hydrostatic term by its Taylor form (branch-free) or by `powf`
+    /// (`cfg.hydro_taylor`). `SHIFT`: compute the shifting sums (`cfg.shifting`; a const flag,
+    /// not a 0/1 factor: without shifting they would be a sixth of the lane loop's arithmetic
+    /// and registers for nothing). `SPS`: the SPS stress terms (`cfg.sps`; as a runtime flag its
+    /// nine accumulators stayed live through the lane loop without it, and were unpacked and
+    /// repacked every lane group). The loops choose the variant once per loop, not per particle
+    /// (see `interaction::fluid_loop`), so that each loop holds one copy of the lane loop.
     #[allow(clippy::too_many_arguments)]
-    fn evaluate_with<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SYM: bool>(
+    pub fn evaluate<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SPS: bool, const SYM: bool>(
         &mut self,
         cfg: &LoopConfig<D::V>,
         kernel: &K,
@@ -332,7 +318,7 @@ impl Block {
                     }
                 }
             }
-            if cfg.sps {
+            if SPS {
                 let va = m * inv_a;
                 for l in 0..LANES {
                     let i = c + l;
@@ -397,7 +383,7 @@ impl Block {
                     }
                     self.b_divr[r.clone()].copy_from_slice(&b_divr);
                 }
-                if cfg.sps {
+                if SPS {
                     for (dst, src) in self.b_strain.iter_mut().zip(&b_strain).take(<D::T as SymTensor>::N) {
                         dst[r.clone()].copy_from_slice(src);
                     }
@@ -413,7 +399,7 @@ impl Block {
             visc: visc.iter().fold(0.0, |s: Real, x| s.max(*x)),
             ..Default::default()
         };
-        if cfg.sps {
+        if SPS {
             out.strain = strain.each_ref().map(sum);
             out.sps = sps.each_ref().map(sum);
         }

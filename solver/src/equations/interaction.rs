@@ -323,17 +323,56 @@ pub(crate) fn fluid_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
     }
 }
 
+/// Call `$f::<D, K, TAYLOR, SHIFT, SPS>` with the lane loop's variant that `cfg` asks for: the
+/// variant is chosen once per loop, so each loop holds one copy of the lane loop, with no
+/// accumulator of a term that is off. Chosen per particle, with SPS a runtime flag, the lane
+/// loop's register allocation followed unrelated edits: after the gradient zones, LLVM
+/// unpacked and repacked three 8-lane accumulators every lane group (60-65 more instructions
+/// in a 290-instruction body, 4 % more instructions over a benchmark step; callgrind).
+macro_rules! with_variant {
+    ($f:ident, $cfg:expr, $($arg:expr),*) => {
+        match ($cfg.hydro_taylor, $cfg.shifting, $cfg.sps) {
+            (true, false, false) => $f::<D, K, true, false, false>($cfg, $($arg),*),
+            (true, true, false) => $f::<D, K, true, true, false>($cfg, $($arg),*),
+            (false, false, false) => $f::<D, K, false, false, false>($cfg, $($arg),*),
+            (false, true, false) => $f::<D, K, false, true, false>($cfg, $($arg),*),
+            (true, false, true) => $f::<D, K, true, false, true>($cfg, $($arg),*),
+            (true, true, true) => $f::<D, K, true, true, true>($cfg, $($arg),*),
+            (false, false, true) => $f::<D, K, false, false, true>($cfg, $($arg),*),
+            (false, true, true) => $f::<D, K, false, true, true>($cfg, $($arg),*),
+        }
+    };
+}
+
 /// The gather form: every particle evaluates all its pairs.
 pub(crate) fn fluid_loop_gather<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
+    with_variant!(gather_with, cfg, kernel, v, out)
+}
+
+fn gather_with<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SPS: bool>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    v: Views<'_, D>,
+    out: &mut [FluidOut<D>],
+) {
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(Scratch::<D>::new, |scratch, (a, o)| {
         *o = FluidOut { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() };
-        particle::<D, K, false>(cfg, kernel, v, a, std::slice::from_mut(o), a, scratch);
+        particle::<D, K, false, TAYLOR, SHIFT, SPS>(cfg, kernel, v, a, std::slice::from_mut(o), a, scratch);
         o.ace += cfg.gravity;
     });
 }
 
 /// The symmetric form (see [`fluid_loop`]).
 pub(crate) fn fluid_loop_symmetric<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [FluidOut<D>]) {
+    with_variant!(symmetric_with, cfg, kernel, v, out)
+}
+
+fn symmetric_with<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SPS: bool>(
+    cfg: &LoopConfig<D::V>,
+    kernel: &K,
+    v: Views<'_, D>,
+    out: &mut [FluidOut<D>],
+) {
     let grid = v.grid;
     let layer_cells = grid.layer_cells(D::D);
     let layers = grid.n[grid.slow_axis(D::D)];
@@ -360,7 +399,7 @@ pub(crate) fn fluid_loop_symmetric<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, ke
         windows.par_iter_mut().with_max_len(1).for_each(|(s, m, window)| {
             let mut scratch = Scratch::<D>::new();
             for a in *s..*m {
-                particle::<D, K, true>(cfg, kernel, v, a, window, *s, &mut scratch);
+                particle::<D, K, true, TAYLOR, SHIFT, SPS>(cfg, kernel, v, a, window, *s, &mut scratch);
             }
         });
     }
@@ -371,7 +410,7 @@ pub(crate) fn fluid_loop_symmetric<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, ke
 /// only the pairs with neighbours after `a` in sorted order, whose shares are added into
 /// `out` too (all of them must lie inside it).
 #[inline(always)]
-fn particle<D: Dim, K: Kernel, const SYM: bool>(
+fn particle<D: Dim, K: Kernel, const SYM: bool, const TAYLOR: bool, const SHIFT: bool, const SPS: bool>(
     cfg: &LoopConfig<D::V>,
     kernel: &K,
     v: Views<'_, D>,
@@ -409,11 +448,11 @@ fn particle<D: Dim, K: Kernel, const SYM: bool>(
         }
         let shift = rows_f.shifts[r];
         let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-        block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, cfg.sps);
+        block.gather::<D>(&buf[..n], s as usize, pa, shift, va, fluid, inv_rho_f, press_f, SPS);
     }
-    let sums = block.evaluate::<D, K, SYM>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
+    let sums = block.evaluate::<D, K, TAYLOR, SHIFT, SPS, SYM>(cfg, kernel, rho_a, inv_a, p_a, &tau_a);
     if SYM {
-        block.scatter::<D>(out, offset, cfg.shifting, cfg.sps);
+        block.scatter::<D>(out, offset, SHIFT, SPS);
     }
     let acc = &mut out[a - offset];
     // Symmetric: the pair counts for both, and its viscous dt term is the same for both.
@@ -423,7 +462,7 @@ fn particle<D: Dim, K: Kernel, const SYM: bool>(
     acc.gradc += D::V::from3(sums.gradc);
     acc.divr += sums.divr;
     acc.visc = acc.visc.max(sums.visc);
-    if cfg.sps {
+    if SPS {
         for (c, x) in acc.strain.components_mut().iter_mut().zip(&sums.strain) {
             *c += *x;
         }
