@@ -175,7 +175,7 @@ impl Block {
     /// and registers for nothing). `SPS`: the SPS stress terms (`cfg.sps`; as a runtime flag its
     /// nine accumulators stayed live through the lane loop without it, and were unpacked and
     /// repacked every lane group). The loops choose the variant once per loop, not per particle
-    /// (see `interaction::fluid_loop`), so that each loop holds one copy of the lane loop.
+    /// (`with_variant!` in `interaction`), so that each loop holds one copy of the lane loop.
     #[allow(clippy::too_many_arguments)]
     pub fn evaluate<D: Dim, K: Kernel, const TAYLOR: bool, const SHIFT: bool, const SPS: bool, const SYM: bool>(
         &mut self,

@@ -501,7 +501,8 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
             let fac = kernel.grad_factor(r2.sqrt());
             let grad = dr * fac;
             let inv_b = inv_rho_b[b];
-            if cfg.zone_gradient && zone_pair::<D>(cfg, body_moving, body_zone, bound.body[b] as usize, dr, grad, inv_b, acc) {
+            let in_shifting = cfg.shifting && in_shifting_sums(cfg, body_moving, bound.body[b] as usize);
+            if cfg.zone_gradient && zone_pair::<D>(cfg, body_zone, bound.body[b] as usize, in_shifting, dr, grad, inv_b, acc) {
                 continue;
             }
             if cfg.track_nearest && r2 < acc.min_bd2 {
@@ -518,7 +519,7 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
                 let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
                 acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
             }
-            if cfg.shifting && in_shifting_sums(cfg, body_moving, bound.body[b] as usize) {
+            if in_shifting {
                 let vol_b = cfg.mass * inv_b;
                 acc.gradc += grad * vol_b;
                 acc.divr -= dr.dot(grad) * vol_b;
@@ -527,7 +528,7 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
     }
 }
 
-/// Whether the walls of `body` enter the shifting sums (with `cfg.shifting` on).
+/// Whether the walls of `body` enter the shifting sums (when `cfg.shifting` is on).
 #[inline(always)]
 fn in_shifting_sums<V>(cfg: &LoopConfig<V>, body_moving: &[bool], body: usize) -> bool {
     let moving = body_moving.get(body).copied().unwrap_or(false);
@@ -536,20 +537,20 @@ fn in_shifting_sums<V>(cfg: &LoopConfig<V>, body_moving: &[bool], body: usize) -
 
 /// A boundary pair in a scene with gradient-coupled pressure zones: accumulates `zone_s`, and
 /// returns whether the neighbour is a zone's buffer, which takes no part in the interaction.
-/// Kept out of the pair loop's main path so that scenes without such zones pay nothing for it.
+/// `in_shifting`: whether the pair enters the shifting sums. Kept out of the pair loop's main
+/// path so that scenes without such zones pay nothing for it.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn zone_pair<D: Dim>(
     cfg: &LoopConfig<D::V>,
-    body_moving: &[bool],
     body_zone: &[bool],
     body: usize,
+    in_shifting: bool,
     dr: D::V,
     grad: D::V,
     inv_b: Real,
     acc: &mut FluidOut<D>,
 ) -> bool {
-    let in_shifting = cfg.shifting && in_shifting_sums(cfg, body_moving, body);
     let vol_b = cfg.mass * inv_b;
     if body_zone.get(body).copied().unwrap_or(false) {
         // A pressure outlet's buffer takes no part in the interaction: the fluid ends at the
