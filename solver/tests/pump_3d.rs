@@ -1,8 +1,8 @@
 //! The parametric 3D pump (launch_configs/pump/pump_3d.toml): the scene fills exactly the
-//! wetted volume, its sections and zones sit in the pipes, bad design values name their
-//! field, and at a coarse 6 mm a quick start to 1450 rpm turns the impeller the right way with
-//! the fluid torque opposing it, raises the discharge pressure over the suction pressure and
-//! starts the flow out of the discharge.
+//! wetted volume, its sections and zones sit in the pipes and its pressure taps in the flow
+//! path, bad design values name their field, and at a coarse 6 mm a quick start to 1450 rpm
+//! turns the impeller the right way with the fluid torque opposing it, raises the discharge
+//! pressure over the suction pressure and starts the flow out of the discharge.
 
 mod common;
 
@@ -58,6 +58,15 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
                 d.sqrt() < dp
             });
             assert!(near, "dp {dp}: no fluid at section {}", s.name);
+        }
+        // The pressure taps sit in the wetted volume and read a full kernel of fluid (a tap
+        // whose support reaches into a wall or the blades reads a Shepard mean of fewer
+        // particles; one in a wall reads nothing).
+        assert!(scene.probes.len() >= 20, "the station budget needs the scene's taps");
+        for p in &scene.probes {
+            assert_eq!(pm.zone(p.point, dp, &camber), Zone::Wet, "tap {} is not in the wetted volume", p.name);
+            let v = pumpsph_solver::measure::probe(&sim, p.point);
+            assert!(v.kernel_sum > 0.5 && v.pressure.is_finite(), "dp {dp}: tap {} reads kernel sum {}", p.name, v.kernel_sum);
         }
         for z in &scene.open_boundaries {
             if let pumpsph_solver::open_boundary::ZoneSurface::Plane { point, .. } = &z.surface {
