@@ -209,7 +209,7 @@ pub enum PressureCoupling {
     /// the zone's then exerts no force whatever the truncation of the kernel, and a higher one
     /// pushes the fluid out. Inlets: the buffer interacts like fluid at the density of the fluid
     /// in front, and its speed adds the acoustic velocity of the pressure deficit in front,
-    /// `(p_zone - p_front) / (rho0 c0)`, and its integral over `INLET_INTEGRAL_S`, so the
+    /// `(p_zone - p_front) / (rho0 c0)`, and its integral over `integral_time`, so the
     /// inlet fills the domain until the fluid there is at the zone pressure.
     #[default]
     Gradient,
@@ -261,6 +261,19 @@ pub struct OpenBoundarySpec {
     /// (see [`PressureCoupling`]).
     #[serde(default)]
     pub coupling: PressureCoupling,
+    /// Pressure inlets (gradient coupling): time constant (s) of the integral part of the
+    /// speed controller; default [`INLET_INTEGRAL_S`]. With the proportional part, the fluid
+    /// mass of a closed loop of volume `V` fed through area `A` follows
+    /// `s^2 + a s + a / T_I = 0`, `a = c0 A / V`: the slow root is about `1 / T_I`, and the
+    /// damping ratio `sqrt(a T_I) / 2` stays at or above 1 for `T_I >= 4 V / (c0 A)`. A
+    /// start-up ramp winds the integral up (the fluid in front falls below the zone pressure
+    /// while the flow accelerates), and the excess it leaves decays with `T_I`.
+    #[serde(default = "default_integral_time")]
+    pub integral_time: f64,
+}
+
+fn default_integral_time() -> f64 {
+    INLET_INTEGRAL_S
 }
 
 impl OpenBoundarySpec {
@@ -300,7 +313,8 @@ pub struct OpenBoundaryState {
     pub front_pressure: f64,
 }
 
-/// Time constant (s) of the integral part of a pressure inlet's speed.
+/// Default time constant (s) of the integral part of a pressure inlet's speed
+/// ([`OpenBoundarySpec::integral_time`]).
 pub const INLET_INTEGRAL_S: f64 = 0.05;
 
 impl<D: Dim> Simulation<D> {
@@ -453,7 +467,7 @@ impl<D: Dim> Simulation<D> {
         };
         // A pressure inlet (gradient coupling) adds the acoustic velocity of the pressure
         // deficit in front of it, `(p_zone - p_front) / (rho0 c0)`, to its base speed, plus
-        // the integral of that over `INLET_INTEGRAL_S`: it fills the domain faster while the
+        // the integral of that over `integral_time`: it fills the domain faster while the
         // fluid there is below the zone pressure, slower while above, and without a steady
         // offset (the proportional part alone left the fluid 9 % of the drive below it).
         let target = match spec.pressure {
@@ -461,7 +475,7 @@ impl<D: Dim> Simulation<D> {
                 let mismatch = (p - p_front) / (c.rho0 as f64 * c.c0 as f64);
                 let t = base + mismatch + st.bias;
                 if t > 0.0 {
-                    st.bias += mismatch * dt / INLET_INTEGRAL_S;
+                    st.bias += mismatch * dt / spec.integral_time;
                 }
                 t.max(0.0)
             }

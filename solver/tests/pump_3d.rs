@@ -104,6 +104,8 @@ fn bad_pump_values_name_the_field_and_range() {
     assert!(e.contains("bodies[1].center") && e.contains("pump3d.center"), "{e}");
     let e = load_edited("tongue_thickness = 0.012", "tongue_thickness = 0.0004");
     assert!(e.contains("pump3d.tongue_thickness"), "{e}");
+    let e = load_edited("integral_time = 0.01", "integral_time = 0.0");
+    assert!(e.contains("open_boundaries[0].integral_time") && e.contains("(0, 1000]"), "{e}");
     let e = load_edited("[pump3d]", "[pump3d_unused]");
     assert!(e.contains("pump3d_unused"), "{e}");
 }

@@ -819,6 +819,7 @@ impl Scene {
                 return Err(c.err(&format!("{f}.throttle_zeta"), z.throttle_zeta, "a throttle belongs on an outlet"));
             }
             c.range(&format!("{f}.relaxation"), z.relaxation, 0.0, 1e3, false)?;
+            c.range(&format!("{f}.integral_time"), z.integral_time, 0.0, 1e3, true)?;
             match &z.velocity {
                 ZoneVelocity::Fixed { speed } => c.range(&format!("{f}.velocity.speed"), *speed, 0.0, 1e4, false)?,
                 ZoneVelocity::Matched { zone } => {
