@@ -131,6 +131,23 @@ impl ZoneSurface {
         }
     }
 
+    /// Is `p` behind the surface (outside the domain) and within `margin` (m) of the buffer,
+    /// a layer `depth` (m) deep, behind it or laterally beyond a plane's `half_width`? Fluid
+    /// there is cut off from the flow: pressed into the wall beside the buffer, or slipped
+    /// past it.
+    pub fn behind(&self, p: [f64; 3], depth: f64, margin: f64) -> bool {
+        match self {
+            ZoneSurface::Plane { point, normal, half_width } => {
+                let (dn, lat2) = plane_offset(*point, *normal, p);
+                dn < 0.0 && dn >= -depth - margin && lat2.sqrt() <= half_width + margin
+            }
+            ZoneSurface::Ring { .. } => {
+                let (d, _) = self.locate(p);
+                d < 0.0 && d >= -depth - margin
+            }
+        }
+    }
+
     /// `p` moved by `s` (m) along the normal field (negative: away from the domain).
     pub fn displace(&self, p: [f64; 3], s: f64) -> [f64; 3] {
         let n = self.normal_at(p);
@@ -558,31 +575,27 @@ impl<D: Dim> Simulation<D> {
         // Outlet: fluid that crossed the surface joins the buffer.
         let mut absorbed = 0usize;
         let mut backflow = 0usize;
-        // Planar inlets delete fluid that flows back into the buffer (it would sit behind the
-        // buffer, unconnected). A ring inlet does not: in a 2D eye the swirl carries fluid
-        // across the ring both ways, and deleting it starves the eye (measured on the pump).
+        // Planar inlets delete fluid that flows back into the buffer or is pressed into the
+        // wall beside it (it would sit behind the buffer, unconnected). A ring inlet does not:
+        // in a 2D eye the swirl carries fluid across the ring both ways, and deleting it
+        // starves the eye (measured on the pump).
         if spec.kind == ZoneKind::Inlet && matches!(spec.surface, ZoneSurface::Plane { .. }) {
             let f = &self.fluid;
-            let keep: Vec<u32> = (0..f.len() as u32)
-                .filter(|&i| {
-                    let (d, lat) = surf.locate(f.pos64[i as usize].to3());
-                    !(lat && d < 0.0 && d >= -depth - slab)
-                })
-                .collect();
+            let keep: Vec<u32> = (0..f.len() as u32).filter(|&i| !surf.behind(f.pos64[i as usize].to3(), depth, slab)).collect();
             backflow = f.len() - keep.len();
             if backflow > 0 {
                 self.retain_fluid(&keep);
             }
         }
+        // Outlets take every fluid particle behind the surface within a kernel support of the
+        // buffer, behind it or beside it: fluid that slips along the wall just outside the
+        // lateral extent, or past the buffer's far end, is cut off from the flow (in the 3D
+        // pump, whose valve's extent is the pipe's radius, 235 fluid particles had passed the
+        // valve's buffer into the pipe's end cap by 0.08 s when only the extent and depth
+        // were tested).
         if spec.kind == ZoneKind::Outlet {
             let f = &self.fluid;
-            let crossed: Vec<bool> = (0..f.len())
-                .into_par_iter()
-                .map(|i| {
-                    let (d, lat) = surf.locate(f.pos64[i].to3());
-                    lat && d < 0.0 && d >= -depth
-                })
-                .collect();
+            let crossed: Vec<bool> = (0..f.len()).into_par_iter().map(|i| surf.behind(f.pos64[i].to3(), depth, slab)).collect();
             absorbed = crossed.iter().filter(|x| **x).count();
             if absorbed > 0 {
                 let mut keep = Vec::with_capacity(f.len() - absorbed);

@@ -109,6 +109,37 @@ fn fixed_inlet_and_extrapolated_outlet_carry_the_prescribed_flux() {
     assert!((created - absorbed).abs() < 0.05 * created, "created {created} vs absorbed {absorbed}");
 }
 
+#[test]
+fn an_outlet_takes_the_fluid_that_passes_beside_or_behind_its_buffer() {
+    // The outlet's lateral extent (half_width 0.035 m about y = 0.05) leaves the channel's
+    // outer rows (y = 0.005 and 0.095, 0.045 m off its axis) outside it, as fluid pressed into the
+    // wall beside a valve whose extent is the pipe's radius; a block of fluid starts behind
+    // the buffer (x 0.60-0.61, its far end at 0.59). Both are cut off from the flow: the
+    // outlet must take them (within a kernel support of the buffer), not let them collect
+    // beyond it. Before, the rows passed (measured 2026-12-16: 8 fluid particles beyond
+    // x = 0.59 at 0.2 s, up to 14 on the way; now none).
+    let text = channel("velocity = { mode = \"fixed\", speed = 0.5 }", "pressure = 2e4")
+
+        .to_toml();
+    let mut table: toml::Table = toml::from_str(&text).expect("toml");
+    table["open_boundaries"][1]["surface"]["half_width"] = toml::Value::Float(0.035);
+    let block: toml::Table = toml::from_str("shapes = [{ type = \"box\", lo = [0.6, 0.04, 0.0], hi = [0.61, 0.06, 0.0] }]").expect("toml");
+    table["fluid"].as_array_mut().expect("fluid").push(toml::Value::Table(block));
+    let scene = Scene::from_toml(&toml::to_string(&table).expect("toml"), "channel.toml", std::path::Path::new(".")).expect("scene");
+    let mut sim = scene.build_into::<D2>().expect("build");
+    let beyond = |sim: &pumpsph_solver::Simulation<D2>| sim.fluid().pos64.iter().filter(|p| p.x > 0.59).count();
+    let start = beyond(&sim);
+    assert!(start >= 2, "the block behind the buffer was not built ({start} particles)");
+    let mut most = 0;
+    while sim.time() < 0.2 {
+        sim.step().unwrap_or_else(|e| panic!("step: {e}"));
+        most = most.max(beyond(&sim));
+    }
+    let end = beyond(&sim);
+    println!("fluid beyond the buffer: {start} at the start, {end} at 0.2 s, at most {most} after the first step");
+    assert_eq!(end, 0, "{end} fluid particles collected beyond the outlet's buffer");
+}
+
 /// A frictionless pipe flow between a pressure inlet (`p_bg + 10 kPa`) and a throttled
 /// pressure outlet (`p_bg`, zeta 4): a 2D channel periodic across, so no walls, 0.5 m between
 /// the zone surfaces. The analytic column `rho L dU/dt = dp - zeta rho U^2 / 2` gives
@@ -252,8 +283,10 @@ fn walls_beside_the_zones_leave_the_column_flow_analytic() {
     // on one side only; before they carried the zone's front density, the wall beside the
     // outlet compressed to 500 kPa on the 60 kPa level and the column ran at 1.72 m/s, 23 %
     // short (measured 2026-12-16). With it: 2.274 m/s (+1.7 %), the fluid 5 cm in front of the
-    // inlet 0.28 kPa below it and in front of the outlet 0.24 kPa below the valve. Tolerances
-    // as for the periodic column: 6 % and 10 % of the drive.
+    // inlet 0.28 kPa below it and in front of the outlet 0.24 kPa below the valve. Since the
+    // zones also take the fluid pressed into the wall beside their buffers: 2.195 m/s
+    // (-1.8 %), 0.34 kPa above the inlet and 0.19 kPa below the valve. Tolerances as for the
+    // periodic column: 6 % and 10 % of the drive.
     let u_inf = (2.0 * 1.0e4 / (4.0 * 1000.0_f64)).sqrt();
     let r = run_column(&column(6.0e4, "gradient", true));
     let height = 0.11 / 0.1; // run_column divides the flow by 0.1 m; the walls are 0.11 m apart
