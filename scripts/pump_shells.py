@@ -1,0 +1,144 @@
+#!/usr/bin/env python3
+"""Flux-weighted budget of a pump from particle snapshots (Python 3.11+, stdlib only).
+
+    python3 scripts/pump_shells.py SCENE.toml SNAPSHOT.vtk [SNAPSHOT.vtk ...] [--radii R0 R1 ...]
+
+Reads the binary legacy-VTK snapshots that `simulate` writes (`output.snapshot_every`) and,
+for the shaft body's axis (the scene's `impeller` body: centre and axis), sums over the fluid
+particles in cylindrical shells one spacing thick (inner radii `--radii`, m; axial extent
+`--half-height`, default 0.03 m about the centre):
+  - the radial mass flux M = sum m c_r / dr (kg/s), and its outward and inward parts;
+  - the angular momentum flux J = sum m r c_u c_r / dr (N m), which across a shell just
+    outside the impeller equals the torque the blades give the throughflow;
+  - the flux-weighted total head, sum m c_r (p_t - p_t,s) / dr / (M g), with
+    p_t = p + rho0 |v|^2 / 2 and p_t,s the mean total pressure of the fluid in the suction
+    section's slab (one spacing thick at the scene's suction section);
+and the same flux-weighted total head through the discharge section's slab. Particle
+pressures carry WCSPH's acoustic noise (hundreds of kPa), so use several snapshots: the
+sums are pooled over them. The point taps of scripts/pump_budget.py give time means; these
+give where the energy flux goes, which point means on one plane cannot.
+"""
+
+import argparse
+import math
+import re
+import struct
+import sys
+import tomllib
+
+G = 9.80665
+
+
+def fail(msg):
+    sys.exit(f"error: {msg}")
+
+
+def read_vtk(path):
+    try:
+        data = open(path, "rb").read()
+    except OSError as e:
+        fail(f"{path}: {e.strerror}")
+    m = re.search(rb"\nPOINTS (\d+) float\n", data)
+    if not m or b"BINARY" not in data[:200]:
+        fail(f"{path}: not a binary legacy-VTK particle snapshot written by simulate")
+    n = int(m.group(1))
+    pts = struct.unpack(f">{3 * n}f", data[m.end():m.end() + 12 * n])
+
+    def field(tag, fmt, k):
+        f = re.search(re.escape(tag) + rb"[^\n]*\n(LOOKUP_TABLE default\n)?", data)
+        if not f:
+            fail(f"{path}: no {tag.decode().strip()} field")
+        return struct.unpack(f">{k * n}{fmt}", data[f.end():f.end() + 4 * k * n])
+
+    vel = field(b"\nVECTORS velocity", "f", 3)
+    p = field(b"\nSCALARS pressure", "f", 1)
+    kind = field(b"\nSCALARS kind", "i", 1)
+    return [(pts[3 * i:3 * i + 3], vel[3 * i:3 * i + 3], p[i]) for i in range(n) if kind[i] == 0]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scene")
+    ap.add_argument("snapshots", nargs="+")
+    ap.add_argument("--radii", nargs="+", type=float, help="inner radii of the shells (m); default from d2 of [pump3d]")
+    ap.add_argument("--half-height", type=float, default=0.03, help="axial half-extent of the shells (m), default 0.03")
+    ap.add_argument("--dp", type=float, help="particle spacing (m); default the scene's numerics.dp")
+    ap.add_argument("--shaft", default="impeller")
+    a = ap.parse_args()
+    try:
+        with open(a.scene, "rb") as f:
+            scene = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        fail(f"{a.scene}: {e}")
+    dp = a.dp or scene["numerics"]["dp"]
+    rho0 = scene.get("physics", {}).get("rho0", 1000.0)
+    mass = rho0 * dp ** 3
+    body = next((b for b in scene.get("bodies", []) if b.get("name") == a.shaft), None)
+    if body is None:
+        fail(f"{a.scene}: no body named {a.shaft!r}")
+    c, ax = body.get("center", [0.0, 0.0, 0.0]), body.get("axis", [0.0, 0.0, 1.0])
+    if [abs(x) for x in ax] != [0.0, 0.0, 1.0]:
+        fail(f"{a.scene}: the shaft axis must be +-z for this script (is {ax})")
+    sections = {s["name"]: s for s in scene.get("sections", [])}
+    for need in ("suction", "discharge"):
+        if need not in sections:
+            fail(f"{a.scene}: no section named {need!r}")
+    r2 = 0.5 * scene.get("pump3d", {}).get("d2", 0.3)
+    radii = a.radii or [round(r2 - 0.02, 4), round(r2 - 0.01, 4), round(r2, 4), round(r2 + 0.005, 4), round(r2 + 0.012, 4)]
+
+    def slab(sec, q):
+        d = [q[i] - sec["center"][i] for i in range(3)]
+        n = sec["normal"]
+        dn = sum(d[i] * n[i] for i in range(3))
+        lat = math.sqrt(max(sum(x * x for x in d) - dn * dn, 0.0))
+        return abs(dn) < 0.5 * dp and lat < sec["outline"]["radius"], sum(q_ * n_ for q_, n_ in zip(q, n))
+
+    shells = {r: [0.0] * 6 for r in radii}  # M, M_out, M_in, J, energy flux, count
+    ref_pt, ref_n, dis_m, dis_e = 0.0, 0, 0.0, 0.0
+    snaps = [read_vtk(s) for s in a.snapshots]
+    for fluid in snaps:
+        for pos, v, p in fluid:
+            pt = p + 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+            inside, _ = slab(sections["suction"], pos)
+            if inside:
+                ref_pt += pt
+                ref_n += 1
+    if ref_n == 0:
+        fail("no fluid in the suction section's slab")
+    ref_pt /= ref_n
+    for fluid in snaps:
+        for pos, v, p in fluid:
+            pt = p + 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2) - ref_pt
+            x, y, z = pos[0] - c[0], pos[1] - c[1], pos[2] - c[2]
+            r = math.hypot(x, y)
+            if abs(z) < a.half_height and r > 0:
+                cr = (x * v[0] + y * v[1]) / r
+                cu = (-y * v[0] + x * v[1]) / r
+                for r0, s in shells.items():
+                    if r0 <= r < r0 + dp:
+                        f = mass * cr / dp
+                        s[0] += f
+                        s[1 if cr > 0 else 2] += f
+                        s[3] += f * r * cu
+                        s[4] += f * pt
+                        s[5] += 1
+            inside, _ = slab(sections["discharge"], pos)
+            if inside:
+                un = sum(v[i] * sections["discharge"]["normal"][i] for i in range(3))
+                dis_m += mass * un / dp
+                dis_e += mass * un / dp * pt
+    k = len(snaps)
+    print(f"{k} snapshot(s), dp {dp} m; suction slab: {ref_n / k:.0f} particles per snapshot, mean total pressure {ref_pt / 1e3:.1f} kPa")
+    print()
+    print("| shell r (mm) | particles | mass flux kg/s (out / in) | flow m3/h | angular momentum flux N m | flux-weighted r c_u m2/s | flux-weighted total head m |")
+    print("|---|---|---|---|---|---|---|")
+    for r0, s in shells.items():
+        m, mo, mi, j, e, n = (x / k for x in s)
+        print(f"| {r0 * 1000:.1f}-{(r0 + dp) * 1000:.1f} | {n:.0f} | {m:.1f} ({mo:.1f} / {mi:.1f}) | {m / rho0 * 3600:.0f} | {j:.1f} | "
+              f"{j / m if m else float('nan'):.2f} | {e / m / (rho0 * G) if m else float('nan'):.1f} |")
+    if dis_m:
+        print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {dis_e / dis_m / (rho0 * G):.1f} |")
+
+
+if __name__ == "__main__":
+    main()
