@@ -21,7 +21,8 @@ import argparse
 import csv
 import math
 import sys
-import tomllib
+
+from pump_scene import fail, load_scene, shaft
 
 G = 9.80665  # the solver's G_HEAD (measure/pump.rs)
 
@@ -34,10 +35,6 @@ def mean_sd(xs):
     return m, math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs))
 
 
-def fail(msg):
-    sys.exit(f"error: {msg}")
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scene", help="the scene file the run used (tap positions, shaft axis, rho0)")
@@ -48,18 +45,9 @@ def main():
     ap.add_argument("--shaft", default="impeller", help="shaft body name (default impeller)")
     ap.add_argument("--csv", help="also write the station table as CSV")
     a = ap.parse_args()
-    try:
-        with open(a.scene, "rb") as f:
-            scene = tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        fail(f"{a.scene}: {e}")
+    scene = load_scene(a.scene)
     rho = scene.get("physics", {}).get("rho0", 1000.0)
-    body = next((b for b in scene.get("bodies", []) if b.get("name") == a.shaft), None)
-    if body is None:
-        fail(f"{a.scene}: no body named {a.shaft!r} (--shaft)")
-    centre, axis = body.get("center", [0.0, 0.0, 0.0]), body.get("axis", [0.0, 0.0, 1.0])
-    n = math.sqrt(sum(x * x for x in axis))
-    axis = [x / n for x in axis]
+    centre, axis = shaft(scene, a.scene, a.shaft)
     taps = {p["name"]: p["point"] for p in scene.get("probes", [])}
     stations = {}
     for name in taps:

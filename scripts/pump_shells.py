@@ -24,13 +24,10 @@ import math
 import re
 import struct
 import sys
-import tomllib
+
+from pump_scene import fail, load_scene, shaft
 
 G = 9.80665
-
-
-def fail(msg):
-    sys.exit(f"error: {msg}")
 
 
 def read_vtk(path):
@@ -65,19 +62,12 @@ def main():
     ap.add_argument("--dp", type=float, help="particle spacing (m); default the scene's numerics.dp")
     ap.add_argument("--shaft", default="impeller")
     a = ap.parse_args()
-    try:
-        with open(a.scene, "rb") as f:
-            scene = tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        fail(f"{a.scene}: {e}")
+    scene = load_scene(a.scene)
     dp = a.dp or scene["numerics"]["dp"]
     rho0 = scene.get("physics", {}).get("rho0", 1000.0)
     mass = rho0 * dp ** 3
-    body = next((b for b in scene.get("bodies", []) if b.get("name") == a.shaft), None)
-    if body is None:
-        fail(f"{a.scene}: no body named {a.shaft!r}")
-    c, ax = body.get("center", [0.0, 0.0, 0.0]), body.get("axis", [0.0, 0.0, 1.0])
-    if [abs(x) for x in ax] != [0.0, 0.0, 1.0]:
+    c, ax = shaft(scene, a.scene, a.shaft)
+    if [abs(round(x, 12)) for x in ax] != [0.0, 0.0, 1.0]:
         fail(f"{a.scene}: the shaft axis must be +-z for this script (is {ax})")
     sections = {s["name"]: s for s in scene.get("sections", [])}
     for need in ("suction", "discharge"):
