@@ -3,8 +3,9 @@
 //! Shifting that counts boundary particles in the concentration gradient (modes `full` and
 //! `ignore_fixed`) keeps pushing fluid into the gap that dynamic boundaries hold open, the
 //! walls push it back, and the continuity density climbs without the fluid being compressed:
-//! the mean pressure rises without end. This is what drained the 3D pump (VALIDATION.md
-//! section 6, session 10), where the inlet removes the excess mass to hold its pressure.
+//! the mean pressure rises without end. It is part of what drains the 3D pump, where the
+//! inlet removes the excess mass to hold its pressure (VALIDATION.md section 6, session 10:
+//! `ignore_boundaries` slows that drain by a third but does not stop it).
 
 mod common;
 
