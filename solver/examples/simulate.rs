@@ -37,8 +37,7 @@ fn load(path: &Path, set: &toml::Table) -> pumpsph_solver::Result<Scene> {
         toml::from_str(&text).map_err(|e| pumpsph_solver::SolverError::SceneSyntax { file: file.clone(), message: e.to_string() })?;
     let label = format!("{file} [with --set]");
     apply_overrides(&mut table, set, &label)?;
-    let body = toml::to_string(&table).map_err(|e| pumpsph_solver::SolverError::InvalidArgument(e.to_string()))?;
-    Scene::from_toml(&body, &label, path.parent().unwrap_or(Path::new(".")))
+    Scene::from_table(&table, &label, path.parent().unwrap_or(Path::new(".")))
 }
 
 fn fail(msg: &str) -> ! {

@@ -530,6 +530,13 @@ impl Scene {
         Ok(s)
     }
 
+    /// Build a scene from an already parsed (and perhaps overridden) TOML table, checked like
+    /// a file. `file` names it in errors; `base_dir` resolves mesh paths.
+    pub fn from_table(table: &toml::Table, file: &str, base_dir: &Path) -> Result<Scene> {
+        let body = toml::to_string(table).map_err(|e| SolverError::InvalidArgument(e.to_string()))?;
+        Scene::from_toml(&body, file, base_dir)
+    }
+
     /// Read and parse a scene file.
     pub fn load(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;

@@ -224,8 +224,7 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
         let mut table = base.clone();
         let file = format!("{} [{}]", scene_path.display(), labels.join(", "));
         apply_overrides(&mut table, &set, &file)?;
-        let body = toml::to_string(&table).map_err(|e| SolverError::InvalidArgument(e.to_string()))?;
-        let scene = Scene::from_toml(&body, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
+        let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
         let index = i + 1;
         let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &labels, tick });
         let rec = match run_variant(&spec, &scene, labels.clone(), dp, &mut tick) {
