@@ -98,6 +98,15 @@ pub struct Shifting {
     /// Bulk value A_FSM of div r (-); default 3 in 3D, 2 in 2D.
     #[serde(default)]
     pub free_surface_bulk: Option<f64>,
+    /// Let the shifting displacement enter the continuity equation (default false, as in
+    /// DualSPHysics). Particles carry fixed masses, so a shift transports mass: with this on,
+    /// each step adds `sum_b m_b (dr_a - dr_b) . grad_a W_ab` to the density of fluid particle
+    /// `a` (boundary neighbours have `dr_b = 0`, and their densities take the matching share),
+    /// so that the density follows the particles' spacing. Without it, shifting that counts
+    /// walls (`full`, `ignore_fixed`) pumps density into a closed domain (solver test
+    /// `shifting_drift`). It costs one extra neighbour pass per step.
+    #[serde(default)]
+    pub continuity: bool,
 }
 
 fn default_shift_a() -> f64 {
@@ -111,6 +120,7 @@ impl Default for Shifting {
             coefficient: 2.0,
             free_surface_threshold: None,
             free_surface_bulk: None,
+            continuity: false,
         }
     }
 }

@@ -542,6 +542,42 @@ impl<D: Dim> Simulation<D> {
         }
     }
 
+    /// The density changes the shifts make when they enter continuity (see
+    /// `Shifting::continuity`): one per fluid particle and one per active boundary particle;
+    /// both empty when off or without shifts.
+    fn shift_densities(&self, shifts: &[D::V]) -> (Vec<Real>, Vec<Real>) {
+        if !self.setup.physics.shifting.continuity || shifts.is_empty() {
+            return (Vec::new(), Vec::new());
+        }
+        let mut df = vec![0.0; self.fluid.len()];
+        let mut db = vec![0.0; self.grid.bound_active.min(self.bound_out.len())];
+        let body_zone = self.gradient_zone_bodies();
+        let views = interaction::Views {
+            grid: &self.grid,
+            fluid: &self.fluid,
+            bound: &self.bound,
+            press_f: &self.press_f,
+            press_b: &self.press_b,
+            inv_rho_f: &self.inv_rho_f,
+            inv_rho_b: &self.inv_rho_b,
+            xyz_f: &self.xyz_f,
+            xyz_b: &self.xyz_b,
+            ghost_vel: &self.ghost_vel,
+            body_moving: &[],
+            body_zone: &body_zone,
+        };
+        let (m, h, zg) = (self.consts.mass, self.consts.h, !body_zone.iter().all(|z| !z));
+        match self.setup.numerics.kernel {
+            KernelKind::CubicSpline => {
+                interaction::shift_continuity::<D, _>(&CubicSpline::new(h, D::D), m, views, zg, shifts, &mut df, &mut db)
+            }
+            KernelKind::WendlandC2 => {
+                interaction::shift_continuity::<D, _>(&WendlandC2::new(h, D::D), m, views, zg, shifts, &mut df, &mut db)
+            }
+        }
+        (df, db)
+    }
+
     fn shifting_constants(&self) -> Option<(Real, Real, Real)> {
         let s = &self.setup.physics.shifting;
         if s.mode == ShiftingMode::None {
@@ -564,6 +600,7 @@ impl<D: Dim> Simulation<D> {
         let dtr = dt as Real;
         let half_dt2 = 0.5 * dt * dt;
         let shifts = self.shifts(dt);
+        let (drho_f, drho_b) = self.shift_densities(&shifts);
         let out = &self.fluid_out;
         let f = &mut self.fluid;
         f.pos64
@@ -585,15 +622,18 @@ impl<D: Dim> Simulation<D> {
                 } else {
                     (*vp + o.ace * (2.0 * dtr), *rp + o.ar * (2.0 * dtr))
                 };
+                // The shift moved the particle now: both densities of the leapfrog follow it.
+                let ds = drho_f.get(i).copied().unwrap_or(0.0);
                 *vp = *v;
                 *v = vn;
-                *rp = *r;
-                *r = rn;
+                *rp = *r + ds;
+                *r = rn + ds;
             });
         self.integrate_boundary_density(|r, rp, ar| {
             let rn = if euler { r + ar * dtr } else { rp + ar * 2.0 * dtr };
             (rn, r)
         });
+        self.add_boundary_density(&drho_b, true);
         self.move_bodies(dt);
         self.finish_step(dt);
         self.times.integration += t0.elapsed().as_secs_f64();
@@ -641,6 +681,7 @@ impl<D: Dim> Simulation<D> {
         self.interact()?;
         let t1 = Instant::now();
         let shifts = self.shifts(dt);
+        let (drho_f, drho_b) = self.shift_densities(&shifts);
         let dtr = dt as Real;
         let out = &self.fluid_out;
         let f = &mut self.fluid;
@@ -663,13 +704,14 @@ impl<D: Dim> Simulation<D> {
                 }
                 *p = pn;
                 *v = v_new;
-                *r = r_new;
+                *r = r_new + drho_f.get(i).copied().unwrap_or(0.0);
             });
         // Boundary density corrector from the start-of-step value.
         self.integrate_boundary_density(|r, rp, ar| {
             let eps = -(ar / r) * dtr;
             (rp * (2.0 - eps) / (2.0 + eps), rp)
         });
+        self.add_boundary_density(&drho_b, false);
         self.move_bodies(half);
         self.finish_step(dt);
         self.times.integration += t1.elapsed().as_secs_f64();
@@ -687,6 +729,19 @@ impl<D: Dim> Simulation<D> {
             let (rn, rpn) = f(*r, *rp, out[i].ar);
             *r = rn.max(rho0);
             *rp = rpn.max(rho0);
+        });
+    }
+
+    /// Add `d` to the densities of the first `d.len()` boundary particles (and to their
+    /// previous densities with `prev`), never below rho0, as `integrate_boundary_density`.
+    fn add_boundary_density(&mut self, d: &[Real], prev: bool) {
+        let rho0 = self.consts.rho0;
+        let b = &mut self.bound;
+        b.rho.par_iter_mut().zip(b.rho_prev.par_iter_mut()).zip(d.par_iter()).for_each(|((r, rp), d)| {
+            *r = (*r + *d).max(rho0);
+            if prev {
+                *rp = (*rp + *d).max(rho0);
+            }
         });
     }
 
@@ -951,7 +1006,7 @@ mod loop_tests {
         setup.numerics.dp = dp;
         setup.physics.viscosity = viscosity;
         setup.physics.density_diffusion = delta;
-        setup.physics.shifting = Shifting { mode: ShiftingMode::Full, coefficient: 2.0, free_surface_threshold: None, free_surface_bulk: None };
+        setup.physics.shifting = Shifting { mode: ShiftingMode::Full, coefficient: 2.0, free_surface_threshold: None, free_surface_bulk: None, continuity: false };
         setup.physics.speed_ref = 1.0;
         setup.checks.penetration_fraction = 0.0;
         setup.domain = ([-1.0; 3], [2.0; 3]);
@@ -1055,5 +1110,63 @@ mod loop_tests {
     #[test]
     fn symmetric_loop_equals_gather_2d_artificial_molteni_shifting() {
         symmetric_equals_gather::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::Molteni2009 { delta: 0.1 });
+    }
+
+    /// Summation density `sum_b m W_ab` over all fluid and boundary particles (brute force, f64
+    /// positions) at every fluid and every boundary particle.
+    fn summation_densities<D: Dim>(sim: &Simulation<D>) -> (Vec<f64>, Vec<f64>) {
+        let (c, w) = (CubicSpline::new(sim.consts.h, D::D), WendlandC2::new(sim.consts.h, D::D));
+        let kernel = sim.setup.numerics.kernel;
+        let k = |r: Real| match kernel {
+            KernelKind::CubicSpline => c.w(r),
+            KernelKind::WendlandC2 => w.w(r),
+        };
+        let m = sim.consts.mass as f64;
+        let all: Vec<[f64; 3]> = sim.fluid.pos64.iter().chain(&sim.bound.pos64).map(|p| p.to3()).collect();
+        let at = |q: [f64; 3]| {
+            all.iter()
+                .map(|p| {
+                    let r = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+                    m * k(r as Real) as f64
+                })
+                .sum::<f64>()
+        };
+        (sim.fluid.pos64.iter().map(|p| at(p.to3())).collect(), sim.bound.pos64.iter().map(|p| at(p.to3())).collect())
+    }
+
+    /// The density change `shift_continuity` gives for small shifts is the change of the
+    /// summation density that moving the particles by them makes, at fluid and wall particles
+    /// alike (first order in the shift: shifts of 0.1 % of a spacing, tolerance 2 % of the
+    /// largest change).
+    #[test]
+    fn shifts_in_continuity_change_density_as_the_summation_density_changes() {
+        let mut sim = block::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::None);
+        sim.setup.physics.shifting.continuity = true;
+        sim.interact().expect("interact");
+        let dp = sim.setup.numerics.dp;
+        let mut seed = 11u64;
+        let shifts: Vec<<D2 as Dim>::V> = (0..sim.fluid.len())
+            .map(|_| {
+                let (x, y) = (lcg(&mut seed) - 0.5, lcg(&mut seed) - 0.5);
+                <D2 as Dim>::V::from3([(2e-3 * dp * x) as f32, (2e-3 * dp * y) as f32, 0.0])
+            })
+            .collect();
+        let (df, db) = sim.shift_densities(&shifts);
+        assert_eq!((df.len(), db.len()), (sim.fluid.len(), sim.grid.bound_active));
+        let (f0, b0) = summation_densities(&sim);
+        for (p, s) in sim.fluid.pos64.iter_mut().zip(&shifts) {
+            *p += <D2 as Dim>::widen(*s);
+        }
+        let (f1, b1) = summation_densities(&sim);
+        let scale = df.iter().chain(&db).map(|d| d.abs() as f64).fold(0.0, f64::max);
+        assert!(scale > 0.1, "the shifts change no density ({scale})");
+        for (i, d) in df.iter().enumerate() {
+            let fd = f1[i] - f0[i];
+            assert!((fd - *d as f64).abs() < 0.02 * scale, "fluid {i}: summation changes by {fd:.5}, the pass gives {d:.5} (scale {scale:.4})");
+        }
+        for (i, d) in db.iter().enumerate() {
+            let fd = b1[i] - b0[i];
+            assert!((fd - *d as f64).abs() < 0.02 * scale, "wall {i}: summation changes by {fd:.5}, the pass gives {d:.5} (scale {scale:.4})");
+        }
     }
 }

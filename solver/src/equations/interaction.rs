@@ -657,3 +657,93 @@ pub(crate) fn ghost_velocities<D: Dim, K: Kernel>(
         *o = if sw > 0.0 { vw * 2.0 - sv * (1.0 / sw) } else { vw };
     });
 }
+
+/// The density change that shifting displacements `shift` (one per fluid particle, m) make when
+/// they enter the continuity equation: for fluid particle `a`, `m sum_b (dr_a - dr_b) .
+/// grad_a W_ab` over its fluid neighbours and `m sum_b dr_a . grad_a W_ab` over its wall
+/// neighbours (walls do not shift; the buffers of gradient-coupled pressure zones take no part,
+/// as in the fluid loop); for active boundary particle `a`, `-m sum_b dr_b . grad_a W_ab` over
+/// its fluid neighbours. Evaluated at the positions of the last interaction, into `out_f` (one
+/// per fluid particle) and `out_b` (one per active boundary particle).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shift_continuity<D: Dim, K: Kernel>(
+    kernel: &K,
+    mass: Real,
+    v: Views<'_, D>,
+    zone_gradient: bool,
+    shift: &[D::V],
+    out_f: &mut [Real],
+    out_b: &mut [Real],
+) {
+    let Views { grid, fluid, bound, xyz_f, xyz_b, body_zone, .. } = v;
+    let support2 = kernel.support() * kernel.support();
+    out_f.par_iter_mut().enumerate().with_min_len(256).for_each_init(
+        || (u32::MAX, None::<CellRows<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
+        |cache, (a, o)| {
+            let cell = grid.fluid_cell[a];
+            if cache.0 != cell || cache.1.is_none() {
+                cache.0 = cell;
+                cache.1 = Some((grid.spans::<D>(cell, &grid.fluid_start, 0), grid.spans::<D>(cell, &grid.bound_start, 0)));
+            }
+            let (Some((spans_f, spans_b)), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
+            let pa = fluid.pos[a];
+            let sa = shift[a];
+            grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows);
+            let mut acc = neighbour_sum::<D, K>(kernel, pa, rows, xyz_f, &fluid.pos, buf, |b, dr| (sa - shift[b]).dot(dr));
+            grid.trim::<D>(spans_b, pa, &grid.bound_start, support2, rows);
+            acc += neighbour_sum::<D, K>(kernel, pa, rows, xyz_b, &bound.pos, buf, |b, dr| {
+                if zone_gradient && body_zone.get(bound.body[b] as usize).copied().unwrap_or(false) {
+                    0.0
+                } else {
+                    sa.dot(dr)
+                }
+            });
+            *o = mass * acc;
+        },
+    );
+    out_b.par_iter_mut().enumerate().with_min_len(256).for_each_init(
+        || (u32::MAX, None::<CellSpans<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
+        |cache, (a, o)| {
+            let cell = grid.bound_cell[a];
+            if cache.0 != cell || cache.1.is_none() {
+                cache.0 = cell;
+                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start, 0));
+            }
+            let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
+            *o = 0.0;
+            if spans.is_empty() {
+                return;
+            }
+            let pa = bound.pos[a];
+            grid.trim::<D>(spans, pa, &grid.fluid_start, support2, rows);
+            *o = -mass * neighbour_sum::<D, K>(kernel, pa, rows, xyz_f, &fluid.pos, buf, |b, dr| shift[b].dot(dr));
+        },
+    );
+}
+
+/// The sum of `f(b, dr_ab) |grad W_ab| / r_ab` over the neighbours `b` in `rows` of a particle at
+/// `pa` (`pos` and `xyz`: the neighbours' set).
+#[inline(always)]
+fn neighbour_sum<D: Dim, K: Kernel>(
+    kernel: &K,
+    pa: D::V,
+    rows: &NeighbourRows<D::V>,
+    xyz: &Coords,
+    pos: &[D::V],
+    buf: &mut Vec<u32>,
+    f: impl Fn(usize, D::V) -> Real,
+) -> Real {
+    let support2 = kernel.support() * kernel.support();
+    let mut acc = 0.0;
+    for r in 0..rows.len {
+        let (s, e) = rows.ranges[r];
+        let sh = rows.shifts[r];
+        let n = collect_d::<D>(pa, sh, xyz, s, e, support2, buf);
+        for &k in &buf[..n] {
+            let b = s as usize + k as usize;
+            let dr = pa - (pos[b] + sh);
+            acc += f(b, dr) * kernel.grad_factor(dr.length_squared().sqrt());
+        }
+    }
+    acc
+}
