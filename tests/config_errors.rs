@@ -63,6 +63,10 @@ fn mapping_must_name_scene_objects() {
     let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("plant.discharge") && e.contains("outlet"), "{e}");
     let mut c = default_config(None);
+    c.plant.probes = Some(vec!["upper_leg".into(), "lower_leg".into()]);
+    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("plant.probes") && e.contains("lower_leg") && e.contains("upper_leg"), "{e}");
+    let mut c = default_config(None);
     c.scene = "plants/missing.toml".into();
     let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("missing.toml"), "{e}");

@@ -4,6 +4,7 @@
 
 use pumpsph_integration_tests::{default_config, root, run_with, runtime, scratch};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
+use pumpsph_msgs::sensor_msgs::FluidPressure;
 use pumpsph_msgs::RosMessage;
 use pumpsph_node::plant::StopReason;
 use pumpsph_node::reading::{recover, Recording};
@@ -28,6 +29,10 @@ fn recording_is_finished_and_reads_back_with_schemas_and_metadata() {
     assert_eq!(state.schema_text, PumpState::schema_text().into_bytes());
     assert!(String::from_utf8_lossy(&state.schema_text).contains("MSG: std_msgs/Header"));
     assert!(rec.channels.contains_key("/clock") && rec.channels.contains_key("/pump/cmd/speed_rpm"));
+    // The scene's pressure tap, published by default, wet and at the loop's few-kPa pressure.
+    let taps: Vec<FluidPressure> = rec.on("/pump/probes/upper_leg/pressure").map(|m| pumpsph_msgs::decode(&m.data).expect("tap")).collect();
+    assert_eq!(taps.len(), 21);
+    assert!(taps.iter().all(|t| t.header.frame_id == "upper_leg" && t.fluid_pressure.abs() < 2.0e4), "{:?}", taps.last());
     let md = &rec.metadata["pumpsph"];
     assert!(md["scene_toml"].contains("paddle_loop_2d"));
     assert!(md["solver_version"].starts_with("pumpsph-solver"));

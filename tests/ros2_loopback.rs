@@ -28,7 +28,7 @@ fn rpm_ramp_over_ros2_changes_speed_and_torque() {
         let spin = tokio::spawn(async move {
             let _ = spinner.spin().await;
         });
-        let all = topics::topics("/pump", true, true, true);
+        let all = topics::topics("/pump", true, true, true, &[]);
         let state_t = all.iter().find(|t| t.name == "/pump/state").expect("state topic");
         let cmd_t = all.iter().find(|t| t.direction == Direction::In).expect("cmd topic");
         let sub = node

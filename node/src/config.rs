@@ -69,11 +69,22 @@ pub struct PlantConfig {
     /// density) before publishing; default 0.
     #[serde(default)]
     pub gauge_reference_pa: f64,
+    /// Which of the scene's point probes (pressure taps) to publish, each on
+    /// `<namespace>/probes/<name>/pressure`. Left out: all of them; `[]`: none.
+    #[serde(default)]
+    pub probes: Option<Vec<String>>,
 }
 
 impl Default for PlantConfig {
     fn default() -> Self {
-        Self { shaft: None, suction: None, discharge: None, depth_2d: None, euler: None, gauge_reference_pa: 0.0 }
+        Self { shaft: None, suction: None, discharge: None, depth_2d: None, euler: None, gauge_reference_pa: 0.0, probes: None }
+    }
+}
+
+impl PlantConfig {
+    /// The scene probes this plant publishes, in the scene's order (see [`PlantConfig::probes`]).
+    pub fn published_probes(&self, scene: &pumpsph_solver::scene::Scene) -> Vec<pumpsph_solver::scene::ProbeSpec> {
+        scene.probes.iter().filter(|p| self.probes.as_ref().is_none_or(|names| names.contains(&p.name))).cloned().collect()
     }
 }
 
@@ -506,6 +517,24 @@ impl NodeConfig {
                 }
             }
         }
+        for n in p.probes.iter().flatten() {
+            if !scene.probes.iter().any(|s| &s.name == n) {
+                let names: Vec<&str> = scene.probes.iter().map(|s| s.name.as_str()).collect();
+                return Err(c.err("plant.probes", n, &format!("no such probe in {} (probes: {names:?})", scene.file)));
+            }
+            if !topic_segment(n) {
+                return Err(c.err("plant.probes", n, "a probe published as a topic needs a name of letters, digits and '_', starting with a letter"));
+            }
+        }
+        if p.probes.is_none() {
+            if let Some(bad) = scene.probes.iter().find(|s| !topic_segment(&s.name)) {
+                return Err(c.err(
+                    "plant.probes",
+                    "(all)",
+                    &format!("scene probe {:?} cannot be a topic name (letters, digits and '_', starting with a letter); list the probes to publish", bad.name),
+                ));
+            }
+        }
         if scene.scene.dimensions == 3 {
             if let Some(d) = p.depth_2d {
                 if d != 1.0 {
@@ -532,6 +561,12 @@ impl NodeConfig {
             1.0
         }
     }
+}
+
+/// Whether `s` can be one segment of a ROS 2 topic name.
+fn topic_segment(s: &str) -> bool {
+    let mut c = s.chars();
+    c.next().is_some_and(|f| f.is_ascii_alphabetic()) && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
 }
 
 #[cfg(test)]

@@ -17,6 +17,7 @@ use pumpsph_msgs::std_msgs::{Float64, Header};
 use pumpsph_msgs::encode;
 use pumpsph_solver::measure::pump::{EulerGeometry, PumpReading};
 use pumpsph_solver::measure::{Section, SectionValue};
+use pumpsph_solver::scene::ProbeSpec;
 
 use crate::topics::TopicKind;
 
@@ -41,6 +42,8 @@ pub struct PlantGeometry {
     pub shaft: Option<String>,
     /// Euler data.
     pub euler: Option<EulerGeometry>,
+    /// The published point probes (pressure taps), in topic order.
+    pub probes: Vec<ProbeSpec>,
 }
 
 impl PlantGeometry {
@@ -88,6 +91,8 @@ pub struct Readings {
     pub lost: usize,
     /// Health level and message.
     pub health: (u8, String),
+    /// Pressure (Pa, solver's) at each published probe, NaN where it is dry.
+    pub probes: Vec<f64>,
 }
 
 /// The derived pump quantities.
@@ -184,6 +189,10 @@ impl PlantGeometry {
             out.push((TopicKind::ShaftWrench, encode(&WrenchStamped { header: header(&shaft), wrench: Wrench { force: proj(r.force), torque: proj(r.torque) } })));
             out.push((TopicKind::ShaftSpeed, encode(&Float64 { data: r.rpm })));
         }
+        for (i, (spec, p)) in self.probes.iter().zip(&r.probes).enumerate() {
+            let kind = TopicKind::ProbePressure(u16::try_from(i).unwrap_or(u16::MAX));
+            out.push((kind, encode(&FluidPressure { header: header(&spec.name), fluid_pressure: p - self.gauge_reference, variance: 0.0 })));
+        }
         let state = PumpState {
             header: header(&shaft),
             suction_pressure: perf.p_suction,
@@ -259,6 +268,7 @@ mod tests {
             dz: 0.0,
             shaft: Some("wheel".into()),
             euler: None,
+            probes: vec![ProbeSpec { name: "tap".into(), point: [0.5, 0.0, 0.0] }],
         };
         let sv = |p: f64, q: f64| SectionValue { flow_rate: q, pressure: p, mean_velocity: q / 0.1, wetted_fraction: 1.0, samples: 10, area: 0.1 };
         let r = Readings {
@@ -278,6 +288,13 @@ mod tests {
         assert!((p.hydraulic_power - 1000.0 * 9.81 * 0.01).abs() < 1e-9);
         assert!((p.efficiency - p.hydraulic_power / p.shaft_power).abs() < 1e-15);
         assert!(p.euler_power.is_nan());
+        // A probe publishes its gauge pressure, framed by its name; one without a reading none.
+        let g = PlantGeometry { gauge_reference: 500.0, ..g };
+        let msgs = g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, None);
+        let (_, tap) = msgs.iter().find(|(k, _)| *k == TopicKind::ProbePressure(0)).expect("probe message");
+        let tap: FluidPressure = pumpsph_msgs::decode(tap).expect("decode");
+        assert_eq!((tap.fluid_pressure, tap.header.frame_id.as_str()), (1000.0, "tap"));
+        assert!(!g.messages(&r, &p, None).iter().any(|(k, _)| matches!(k, TopicKind::ProbePressure(_))));
         let r0 = Readings { rpm: 0.0, ..r };
         assert!(g.performance(&r0).efficiency.is_nan());
     }

@@ -226,6 +226,7 @@ impl Plant {
             dz,
             shaft: config.plant.shaft.clone(),
             euler: config.plant.euler,
+            probes: config.plant.published_probes(&scene),
         };
         let shaft_spec = config.plant.shaft.as_ref().and_then(|n| scene.bodies.iter().find(|b| &b.name == n));
         let profile = shaft_spec.and_then(|b| b.profile.as_ref()).map(|p| p.rpm.clone()).unwrap_or_default();
@@ -360,6 +361,7 @@ impl Plant {
             fluid: self.sim.fluid_count(),
             lost: self.sim.particles_lost(),
             health: self.health.clone(),
+            probes: self.geometry.probes.iter().map(|p| self.sim.probe(p.point).pressure).collect(),
         }
     }
 

@@ -25,7 +25,8 @@ pub struct ReplayReport {
 /// recording's namespace).
 pub fn replay_topics(rec: &Recording) -> Vec<Topic> {
     let ns = rec.metadata.get("pumpsph").and_then(|m| m.get("topics_namespace")).cloned().unwrap_or_else(|| "/pump".into());
-    topics::topics(&ns, true, true, true)
+    let probes = topics::probe_names(&ns, rec.channels.keys().map(String::as_str));
+    topics::topics(&ns, true, true, true, &probes)
         .into_iter()
         .filter(|t| t.direction == Direction::Out && rec.channels.contains_key(&t.name))
         .collect()

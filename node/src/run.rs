@@ -114,6 +114,7 @@ pub fn prepare(config: NodeConfig) -> Result<Prepared> {
         config.plant.suction.is_some(),
         config.plant.discharge.is_some(),
         config.plant.shaft.is_some(),
+        &config.plant.published_probes(&scene).into_iter().map(|p| p.name).collect::<Vec<_>>(),
     );
     Ok(Prepared { config, scene, scene_text, topics })
 }

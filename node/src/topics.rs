@@ -88,11 +88,15 @@ pub enum TopicKind {
     Diagnostics,
     /// Speed command (subscribed), `std_msgs/Float64`, rpm.
     SpeedCommand,
+    /// Pressure at the scene's point probe with this index among the published ones,
+    /// `sensor_msgs/FluidPressure`, Pa gauge.
+    ProbePressure(u16),
 }
 
 /// The topics of a plant: `/clock`, state, diagnostics and the command always; the flange and
-/// shaft topics only when the config maps the scene object they measure.
-pub fn topics(namespace: &str, has_suction: bool, has_discharge: bool, has_shaft: bool) -> Vec<Topic> {
+/// shaft topics only when the config maps the scene object they measure; one pressure topic per
+/// published probe (`probes`: their names, in order).
+pub fn topics(namespace: &str, has_suction: bool, has_discharge: bool, has_shaft: bool, probes: &[String]) -> Vec<Topic> {
     let ns = namespace.trim_end_matches('/');
     let reliable = Reliability::Reliable { depth: 10 };
     let t = |kind, suffix: &str, ty, qos, direction| Topic {
@@ -118,8 +122,27 @@ pub fn topics(namespace: &str, has_suction: bool, has_discharge: bool, has_shaft
         v.push(t(TopicKind::ShaftWrench, "shaft/wrench", TopicType::of::<geometry_msgs::WrenchStamped>(), reliable, Direction::Out));
         v.push(t(TopicKind::ShaftSpeed, "shaft/speed_rpm", TopicType::of::<std_msgs::Float64>(), reliable, Direction::Out));
     }
+    for (i, name) in probes.iter().enumerate() {
+        let kind = TopicKind::ProbePressure(u16::try_from(i).unwrap_or(u16::MAX));
+        v.push(t(kind, &probe_suffix(name), TopicType::of::<sensor_msgs::FluidPressure>(), reliable, Direction::Out));
+    }
     v.push(t(TopicKind::Diagnostics, "diagnostics", TopicType::of::<diagnostic_msgs::DiagnosticArray>(), reliable, Direction::Out));
     v.push(t(TopicKind::SpeedCommand, "cmd/speed_rpm", TopicType::of::<std_msgs::Float64>(), reliable, Direction::In));
+    v
+}
+
+/// The topic of probe `name` below the namespace.
+fn probe_suffix(name: &str) -> String {
+    format!("probes/{name}/pressure")
+}
+
+/// The probe names of the probe pressure topics among `topic_names` in `namespace`, sorted.
+pub fn probe_names<'a>(namespace: &str, topic_names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let prefix = format!("{}/probes/", namespace.trim_end_matches('/'));
+    let mut v: Vec<String> = topic_names
+        .filter_map(|t| t.strip_prefix(&prefix)?.strip_suffix("/pressure").filter(|n| !n.contains('/')).map(str::to_string))
+        .collect();
+    v.sort();
     v
 }
 
@@ -144,11 +167,16 @@ mod tests {
 
     #[test]
     fn topic_table_follows_the_mapping() {
-        let all = topics("/pump", true, true, true);
+        let all = topics("/pump", true, true, true, &[]);
         assert_eq!(all.len(), 10);
+        let taps = topics("/pump/", false, false, false, &["eye_0".into(), "exit_022".into()]);
+        assert_eq!(taps.len(), 6);
+        assert!(taps.iter().any(|t| t.name == "/pump/probes/exit_022/pressure" && t.kind == TopicKind::ProbePressure(1)));
+        let names = probe_names("/pump", taps.iter().map(|t| t.name.as_str()));
+        assert_eq!(names, ["exit_022", "eye_0"], "sorted");
         assert!(all.iter().any(|t| t.name == "/clock" && t.qos == Reliability::BestEffort));
         assert!(all.iter().any(|t| t.name == "/pump/cmd/speed_rpm" && t.direction == Direction::In));
-        let bare = topics("/pump", false, false, false);
+        let bare = topics("/pump", false, false, false, &[]);
         assert_eq!(bare.len(), 4);
         assert_eq!(TopicType::of::<sensor_msgs::FluidPressure>().name, "FluidPressure");
         assert_eq!(zenoh_key("", "/pump/state"), "pump/state");
