@@ -1,6 +1,8 @@
-"""Shared by scripts/pump_budget.py and scripts/pump_shells.py: read a scene file and find
-its shaft body, failing with a message that names the file."""
+"""Shared by scripts/pump_budget.py, pump_shells.py and pump_torque.py: read a scene file and
+find its shaft body, and read particle snapshots, failing with a message that names the file."""
 
+import re
+import struct
 import sys
 import tomllib
 
@@ -26,3 +28,28 @@ def shaft(scene, path, name):
     axis = body.get("axis", [0.0, 0.0, 1.0])
     n = sum(x * x for x in axis) ** 0.5
     return body.get("center", [0.0, 0.0, 0.0]), [x / n for x in axis]
+
+
+def read_snapshot(path, fields):
+    """Point data of a binary legacy-VTK particle snapshot written by simulate: a dict with
+    `points` and each named field (`velocity`, `force`: 3 per particle; `pressure`, `density`:
+    floats; `kind`, `body`, `id`: ints), each a flat tuple in particle order."""
+    try:
+        data = open(path, "rb").read()
+    except OSError as e:
+        fail(f"{path}: {e.strerror}")
+    m = re.search(rb"\nPOINTS (\d+) float\n", data)
+    if not m or b"BINARY" not in data[:200]:
+        fail(f"{path}: not a binary legacy-VTK particle snapshot written by simulate")
+    n = int(m.group(1))
+    out = {"n": n, "points": struct.unpack(f">{3 * n}f", data[m.end():m.end() + 12 * n])}
+    for name in fields:
+        vector = name in ("velocity", "force")
+        tag = (b"\nVECTORS " if vector else b"\nSCALARS ") + name.encode() + b" "
+        f = re.search(re.escape(tag) + rb"[^\n]*\n(LOOKUP_TABLE default\n)?", data)
+        if not f:
+            fail(f"{path}: no {name} field (snapshots before session 11 have no force)")
+        k = 3 if vector else 1
+        fmt = "i" if name in ("kind", "body", "id") else "f"
+        out[name] = struct.unpack(f">{k * n}{fmt}", data[f.end():f.end() + 4 * k * n])
+    return out

@@ -21,36 +21,17 @@ give where the energy flux goes, which point means on one plane cannot.
 
 import argparse
 import math
-import re
-import struct
-import sys
 
-from pump_scene import fail, load_scene, shaft
+from pump_scene import fail, load_scene, read_snapshot, shaft
 
 G = 9.80665
 
 
 def read_vtk(path):
-    try:
-        data = open(path, "rb").read()
-    except OSError as e:
-        fail(f"{path}: {e.strerror}")
-    m = re.search(rb"\nPOINTS (\d+) float\n", data)
-    if not m or b"BINARY" not in data[:200]:
-        fail(f"{path}: not a binary legacy-VTK particle snapshot written by simulate")
-    n = int(m.group(1))
-    pts = struct.unpack(f">{3 * n}f", data[m.end():m.end() + 12 * n])
-
-    def field(tag, fmt, k):
-        f = re.search(re.escape(tag) + rb"[^\n]*\n(LOOKUP_TABLE default\n)?", data)
-        if not f:
-            fail(f"{path}: no {tag.decode().strip()} field")
-        return struct.unpack(f">{k * n}{fmt}", data[f.end():f.end() + 4 * k * n])
-
-    vel = field(b"\nVECTORS velocity", "f", 3)
-    p = field(b"\nSCALARS pressure", "f", 1)
-    kind = field(b"\nSCALARS kind", "i", 1)
-    return [(pts[3 * i:3 * i + 3], vel[3 * i:3 * i + 3], p[i]) for i in range(n) if kind[i] == 0]
+    """The fluid particles of a snapshot: (position, velocity, pressure) each."""
+    d = read_snapshot(path, ("velocity", "pressure", "kind"))
+    pts, vel, p, kind = d["points"], d["velocity"], d["pressure"], d["kind"]
+    return [(pts[3 * i:3 * i + 3], vel[3 * i:3 * i + 3], p[i]) for i in range(d["n"]) if kind[i] == 0]
 
 
 def main():

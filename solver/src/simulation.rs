@@ -808,6 +808,13 @@ impl<D: Dim> Simulation<D> {
 
     /// Sum force and torque of the fluid on each body from the boundary loop, sequentially in
     /// particle order (deterministic).
+    /// The fluid's load on boundary particle `i` (sorted order) in the last step (N; N/m in 2D),
+    /// zero for a particle the last interaction did not reach.
+    pub(crate) fn boundary_load(&self, i: usize) -> [f64; 3] {
+        let m = self.consts.mass as f64;
+        self.bound_out.get(i).map_or([0.0; 3], |o| o.ace.to3().map(|a| a as f64 * m))
+    }
+
     fn accumulate_loads(&mut self) {
         for b in self.bodies.iter_mut() {
             b.force = [0.0; 3];
@@ -1167,6 +1174,25 @@ mod loop_tests {
         for (i, d) in db.iter().enumerate() {
             let fd = b1[i] - b0[i];
             assert!((fd - *d as f64).abs() < 0.02 * scale, "wall {i}: summation changes by {fd:.5}, the pass gives {d:.5} (scale {scale:.4})");
+        }
+    }
+
+    /// The per-particle loads that snapshots write sum to the body loads.
+    #[test]
+    fn boundary_loads_sum_to_the_body_force() {
+        let mut sim = block::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::Molteni2009 { delta: 0.1 });
+        sim.step().expect("step");
+        let mut sum = [0.0f64; 3];
+        for i in 0..sim.bound.len() {
+            let f = sim.boundary_load(i);
+            for k in 0..3 {
+                sum[k] += f[k];
+            }
+        }
+        let body = sim.bodies[0].force;
+        assert!(body[1].abs() > 1.0, "the floor carries the block ({body:?})");
+        for k in 0..3 {
+            assert!((sum[k] - body[k]).abs() <= 1e-9 * body[1].abs(), "component {k}: particles {sum:?}, body {body:?}");
         }
     }
 }

@@ -39,8 +39,9 @@ fn series_snapshots_checkpoint_and_restart() {
     assert!(head.starts_with("# vtk DataFile Version 3.0") && head.contains("BINARY") && head.contains("DATASET POLYDATA"));
     let n = a.fluid_count() + a.boundary_count();
     assert!(head.contains(&format!("POINTS {n} float")), "{head}");
-    // Points (12 n bytes), vertices (8 n), velocity (12 n), 5 scalars (4 n each), headers.
-    assert!(vtk.len() > 52 * n && vtk.len() < 52 * n + 2000, "{} bytes for {n} particles", vtk.len());
+    // Points (12 n bytes), vertices (8 n), velocity and force (12 n each), 5 scalars (4 n
+    // each), headers.
+    assert!(vtk.len() > 64 * n && vtk.len() < 64 * n + 2000, "{} bytes for {n} particles", vtk.len());
     let _ = std::fs::remove_dir_all(&full);
     let _ = std::fs::remove_dir_all(&part);
 }

@@ -82,6 +82,13 @@ pub struct Pump3d {
     /// Axial clearance between each shroud and the casing (m); default 0 (no side chambers).
     #[serde(default)]
     pub side_gap: f64,
+    /// Place the shrouds' particles on rings about the shaft (at the lattice's axial levels,
+    /// radii `d2/2 - (j + 1/2) dp`, about `dp` apart along each ring) instead of on the
+    /// lattice, so that the turning shrouds are smooth. Lattice shrouds are staircases whose
+    /// steps, turning at the tip speed, paddle the fluid: at dp 6 mm their rims took 39 % of
+    /// the shaft torque (VALIDATION.md section 6, session 11). Default false.
+    #[serde(default)]
+    pub shroud_rings: bool,
     /// Volute base-circle diameter d3 at the tongue (m), larger than d2.
     pub d3: f64,
     /// Axial width of the volute (m).
@@ -339,8 +346,7 @@ impl Pump3d {
             if l.z >= 0.0 && l.z <= b {
                 return if self.in_blade(&l, dp, camber) { Zone::Impeller } else { Zone::Wet };
             }
-            // Hub shroud below the passage; front shroud above it outside the eye.
-            if l.z < 0.0 && l.z >= -ts || l.r >= re && l.z > b && l.z <= b + ts {
+            if self.in_shroud(l.r, l.z, dp) {
                 return Zone::Impeller;
             }
             // Side chambers.
@@ -358,6 +364,51 @@ impl Pump3d {
             return Zone::Wet;
         }
         Zone::Outside
+    }
+
+    /// Is the point at radius `r` and height `z` above the hub face in a shroud (`dp` thick
+    /// layers)? The hub shroud lies below the passage; the front shroud above it, outside the eye.
+    fn in_shroud(&self, r: f64, z: f64, dp: f64) -> bool {
+        let ts = self.shroud_layers as f64 * dp;
+        let b = self.width_at(r);
+        r <= self.r2() && (z < 0.0 && z >= -ts || r >= self.r_eye() && z > b && z <= b + ts)
+    }
+
+    /// Is `p` a shroud particle's place (not a blade's)?
+    pub fn is_shroud(&self, p: [f64; 3], dp: f64) -> bool {
+        let l = self.local(p);
+        self.in_shroud(l.r, l.z, dp)
+    }
+
+    /// The shrouds as rings about the shaft (see [`Pump3d::shroud_rings`]): at every axial
+    /// level of the lattice, rings of radius `d2/2 - (j + 1/2) dp` wherever the shroud is,
+    /// each with `round(2 pi r / dp)` particles (at least one), every other ring staggered by
+    /// half a spacing.
+    pub fn shroud_ring_points(&self, lat: &Lattice) -> Vec<[f64; 3]> {
+        let dp = lat.dp;
+        let (lo, hi) = self.node_box(lat, 0);
+        let mut out = Vec::new();
+        for k in lo[2]..=hi[2] {
+            let z = lat.point([lo[0], lo[1], k])[2];
+            let zl = z - self.z_hub();
+            let mut j = 0usize;
+            loop {
+                let r = self.r2() - (j as f64 + 0.5) * dp;
+                if r <= 0.0 {
+                    break;
+                }
+                if self.in_shroud(r, zl, dp) {
+                    let n = ((2.0 * PI * r / dp).round() as usize).max(1);
+                    let stagger = if j % 2 == 1 { 0.5 } else { 0.0 };
+                    for i in 0..n {
+                        let th = 2.0 * PI * (i as f64 + stagger) / n as f64 + self.phase_deg.to_radians();
+                        out.push([self.center[0] + r * th.cos(), self.center[1] + r * th.sin(), z]);
+                    }
+                }
+                j += 1;
+            }
+        }
+        out
     }
 
     fn in_blade(&self, l: &Local, dp: f64, camber: &[(f64, f64)]) -> bool {
@@ -498,6 +549,7 @@ mod tests {
             shroud_layers: 2,
             phase_deg: 0.0,
             side_gap: 0.0,
+            shroud_rings: false,
             d3: 0.335,
             volute_width: 0.05,
             throat_width: 0.08,
@@ -512,6 +564,27 @@ mod tests {
 
     fn lat(dp: f64) -> Lattice {
         Lattice { origin: [0.0; 3], dp, dim: 3 }
+    }
+
+    #[test]
+    fn ring_shrouds_replace_the_lattice_shrouds_with_smooth_rings() {
+        let p = Pump3d { shroud_rings: true, ..catalogue() };
+        let dp = 0.006;
+        let l = lat(dp);
+        let lattice_shroud = p.impeller_nodes(&l).into_iter().filter(|n| p.is_shroud(l.point(*n), dp)).count();
+        let rings = p.shroud_ring_points(&l);
+        // As many particles as the lattice shrouds within 5 %, all in the shrouds.
+        let ratio = rings.len() as f64 / lattice_shroud as f64;
+        assert!((ratio - 1.0).abs() < 0.05, "{} ring against {lattice_shroud} lattice particles", rings.len());
+        assert!(rings.iter().all(|q| p.is_shroud(*q, dp)));
+        // The rim is one circle at d2/2 - dp/2 (the lattice's jags by up to a spacing), and
+        // neighbours along it are a spacing apart.
+        let r = |q: &[f64; 3]| q[0].hypot(q[1]);
+        let rim: Vec<&[f64; 3]> = rings.iter().filter(|q| r(q) > 0.5 * p.d2 - dp).collect();
+        assert!(!rim.is_empty() && rim.iter().all(|q| (r(q) - (0.5 * p.d2 - 0.5 * dp)).abs() < 1e-9));
+        let per_level = rim.iter().filter(|q| (q[2] - rim[0][2]).abs() < 1e-9).count();
+        let arc = 2.0 * PI * (0.5 * p.d2 - 0.5 * dp) / per_level as f64;
+        assert!((arc / dp - 1.0).abs() < 0.01, "arc spacing {arc}");
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! Particle snapshots as legacy VTK binary polydata (ParaView, VisIt open them directly).
 //!
 //! One vertex per particle with point data `velocity`, `density`, `pressure`, `kind`
-//! (0 fluid, 1 fixed boundary, 2 moving boundary), `body` and `id`. Binary legacy VTK is
-//! big-endian.
+//! (0 fluid, 1 fixed boundary, 2 moving boundary), `body`, `id`, and `force`: the fluid's load
+//! on each boundary particle in the last step (N, N/m in 2D; what the body loads sum), zero for
+//! fluid particles. Binary legacy VTK is big-endian.
 
 use std::io::{self, Write};
 
@@ -66,6 +67,15 @@ pub fn write_particles<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Re
     buf.extend_from_slice(b"\nSCALARS id int 1\nLOOKUP_TABLE default\n");
     for id in f.id.iter().chain(&b.id) {
         buf.extend_from_slice(&(*id as i32).to_be_bytes());
+    }
+    buf.extend_from_slice(b"\nVECTORS force float\n");
+    for _ in 0..f.len() * 3 {
+        buf.extend_from_slice(&0f32.to_be_bytes());
+    }
+    for i in 0..b.len() {
+        for x in sim.boundary_load(i) {
+            buf.extend_from_slice(&(x as f32).to_be_bytes());
+        }
     }
     buf.push(b'\n');
     w.write_all(&buf)

@@ -127,7 +127,15 @@ impl Scene {
                     allowed: "generate no particles at this dp: the body is thinner than the lattice".into(),
                 });
             }
-            let pts: Vec<[f64; 3]> = nodes.iter().map(|n| lat.point(*n)).collect();
+            let mut pts: Vec<[f64; 3]> = nodes.iter().map(|n| lat.point(*n)).collect();
+            // Ring shrouds: the shrouds' lattice nodes still block the fluid fill and the other
+            // bodies (`occupied`), but their particles sit on rings about the shaft.
+            if let Some(pm) = self.pump3d.as_ref().filter(|p| p.shroud_rings) {
+                if b.parts.iter().any(|p| matches!(p, PartSpec::Impeller3d {})) {
+                    pts.retain(|q| !pm.is_shroud(*q, lat.dp));
+                    pts.extend(pm.shroud_ring_points(&lat));
+                }
+            }
             sim.add_boundary(id, &pts)?;
         }
         for (i, z) in self.open_boundaries.iter().enumerate() {
