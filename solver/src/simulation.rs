@@ -22,6 +22,27 @@ use crate::particles::ParticleSet;
 pub type BodyId = usize;
 
 /// Everything needed to build a [`Simulation`] apart from particles and bodies.
+/// The loops' read-only views of a simulation's fields (a macro, so that the borrows are of
+/// fields and the loops' outputs can be borrowed mutably beside them).
+macro_rules! views {
+    ($s:expr, $moving:expr, $zone:expr) => {
+        interaction::Views {
+            grid: &$s.grid,
+            fluid: &$s.fluid,
+            bound: &$s.bound,
+            press_f: &$s.press_f,
+            press_b: &$s.press_b,
+            inv_rho_f: &$s.inv_rho_f,
+            inv_rho_b: &$s.inv_rho_b,
+            xyz_f: &$s.xyz_f,
+            xyz_b: &$s.xyz_b,
+            ghost_vel: &$s.ghost_vel,
+            body_moving: $moving,
+            body_zone: $zone,
+        }
+    };
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Setup {
     /// Physical parameters.
@@ -463,20 +484,7 @@ impl<D: Dim> Simulation<D> {
             self.ghost_vel.resize(self.grid.bound_active, D::V::ZERO);
             interaction::ghost_velocities::<D, K>(k, &self.grid, &self.fluid, &self.bound, &mut self.ghost_vel);
         }
-        let views = interaction::Views {
-            grid: &self.grid,
-            fluid: &self.fluid,
-            bound: &self.bound,
-            press_f: &self.press_f,
-            press_b: &self.press_b,
-            inv_rho_f: &self.inv_rho_f,
-            inv_rho_b: &self.inv_rho_b,
-            xyz_f: &self.xyz_f,
-            xyz_b: &self.xyz_b,
-            ghost_vel: &self.ghost_vel,
-            body_moving,
-            body_zone,
-        };
+        let views = views!(self, body_moving, body_zone);
         if self.force_gather {
             interaction::fluid_loop_gather::<D, K>(cfg, k, views, &mut self.fluid_out);
         } else {
@@ -552,20 +560,7 @@ impl<D: Dim> Simulation<D> {
         let mut df = vec![0.0; self.fluid.len()];
         let mut db = vec![0.0; self.grid.bound_active.min(self.bound_out.len())];
         let body_zone = self.gradient_zone_bodies();
-        let views = interaction::Views {
-            grid: &self.grid,
-            fluid: &self.fluid,
-            bound: &self.bound,
-            press_f: &self.press_f,
-            press_b: &self.press_b,
-            inv_rho_f: &self.inv_rho_f,
-            inv_rho_b: &self.inv_rho_b,
-            xyz_f: &self.xyz_f,
-            xyz_b: &self.xyz_b,
-            ghost_vel: &self.ghost_vel,
-            body_moving: &[],
-            body_zone: &body_zone,
-        };
+        let views = views!(self, &[], &body_zone);
         let (m, h, zg) = (self.consts.mass, self.consts.h, !body_zone.iter().all(|z| !z));
         match self.setup.numerics.kernel {
             KernelKind::CubicSpline => {

@@ -575,6 +575,57 @@ fn zone_pair<D: Dim>(
 pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, out: &mut [BoundOut<D>]) {
     let Views { grid, fluid, bound, press_f, press_b, inv_rho_f, inv_rho_b, xyz_f, ghost_vel, .. } = v;
     let support2 = kernel.support() * kernel.support();
+    for_each_boundary::<D, _>(grid, &bound.pos, support2, out, |a, o, rows, buf| {
+        let mut acc = BoundOut::<D>::default();
+        let Some(rows) = rows else {
+            // No fluid anywhere near: this particle costs nothing.
+            *o = acc;
+            return;
+        };
+        let pa = bound.pos[a];
+        let va = bound.vel[a];
+        let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
+        let rho_a = bound.rho[a];
+        let inv_a = inv_rho_b[a];
+        let p_a = press_b[a];
+        for r in 0..rows.len {
+            let (s, e) = rows.ranges[r];
+            let shift = rows.shifts[r];
+            let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
+            for &k in &buf[..n] {
+                let b = s as usize + k as usize;
+                let dr = pa - (fluid.pos[b] + shift);
+                let r2 = dr.length_squared();
+                let fac = kernel.grad_factor(r2.sqrt());
+                let grad = dr * fac;
+                let dv = va - fluid.vel[b];
+                let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
+                let rho_b = fluid.rho[b];
+                let inv_b = inv_rho_f[b];
+                let inv_r2e = pair_momentum::<D>(
+                    cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
+                );
+                if let LoopDelta::Fourtakas(coef) = cfg.delta {
+                    let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                    acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
+                }
+            }
+        }
+        *o = acc;
+    });
+}
+
+/// Call `f(a, out[a], rows, buf)` for every active boundary particle `a` at `pos[a]`, with its
+/// fluid neighbour rows trimmed to the support (`None`: no fluid anywhere near), the candidate
+/// spans cached per cell, in parallel.
+#[inline(always)]
+fn for_each_boundary<D: Dim, T: Send>(
+    grid: &CellGrid,
+    pos: &[D::V],
+    support2: Real,
+    out: &mut [T],
+    f: impl Fn(usize, &mut T, Option<&NeighbourRows<D::V>>, &mut Vec<u32>) + Sync,
+) {
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
         || (u32::MAX, None::<CellSpans<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
         |cache, (a, o)| {
@@ -584,43 +635,12 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
                 cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start, 0));
             }
             let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
-            let mut acc = BoundOut::<D>::default();
             if spans.is_empty() {
-                // No fluid anywhere near: this particle costs nothing.
-                *o = acc;
-                return;
+                f(a, o, None, buf);
+            } else {
+                grid.trim::<D>(spans, pos[a], &grid.fluid_start, support2, rows);
+                f(a, o, Some(rows), buf);
             }
-            let pa = bound.pos[a];
-            grid.trim::<D>(spans, pa, &grid.fluid_start, support2, rows);
-            let va = bound.vel[a];
-            let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
-            let rho_a = bound.rho[a];
-            let inv_a = inv_rho_b[a];
-            let p_a = press_b[a];
-            for r in 0..rows.len {
-                let (s, e) = rows.ranges[r];
-                let shift = rows.shifts[r];
-                let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-                for &k in &buf[..n] {
-                    let b = s as usize + k as usize;
-                    let dr = pa - (fluid.pos[b] + shift);
-                    let r2 = dr.length_squared();
-                    let fac = kernel.grad_factor(r2.sqrt());
-                    let grad = dr * fac;
-                    let dv = va - fluid.vel[b];
-                    let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
-                    let rho_b = fluid.rho[b];
-                    let inv_b = inv_rho_f[b];
-                    let inv_r2e = pair_momentum::<D>(
-                        cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], &mut acc.ace, &mut acc.ar, &mut acc.visc,
-                    );
-                    if let LoopDelta::Fourtakas(coef) = cfg.delta {
-                        let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                        acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
-                    }
-                }
-            }
-            *o = acc;
         },
     );
 }
@@ -701,24 +721,9 @@ pub(crate) fn shift_continuity<D: Dim, K: Kernel>(
             *o = mass * acc;
         },
     );
-    out_b.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<CellSpans<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
-        |cache, (a, o)| {
-            let cell = grid.bound_cell[a];
-            if cache.0 != cell || cache.1.is_none() {
-                cache.0 = cell;
-                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start, 0));
-            }
-            let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
-            *o = 0.0;
-            if spans.is_empty() {
-                return;
-            }
-            let pa = bound.pos[a];
-            grid.trim::<D>(spans, pa, &grid.fluid_start, support2, rows);
-            *o = -mass * neighbour_sum::<D, K>(kernel, pa, rows, xyz_f, &fluid.pos, buf, |b, dr| shift[b].dot(dr));
-        },
-    );
+    for_each_boundary::<D, _>(grid, &bound.pos, support2, out_b, |a, o, rows, buf| {
+        *o = rows.map_or(0.0, |rows| -mass * neighbour_sum::<D, K>(kernel, bound.pos[a], rows, xyz_f, &fluid.pos, buf, |b, dr| shift[b].dot(dr)));
+    });
 }
 
 /// The sum of `f(b, dr_ab) |grad W_ab| / r_ab` over the neighbours `b` in `rows` of a particle at
