@@ -21,7 +21,6 @@ use crate::particles::ParticleSet;
 /// Index of a body in [`Simulation::bodies`].
 pub type BodyId = usize;
 
-/// Everything needed to build a [`Simulation`] apart from particles and bodies.
 /// The loops' read-only views of a simulation's fields (a macro, so that the borrows are of
 /// fields and the loops' outputs can be borrowed mutably beside them).
 macro_rules! views {
@@ -43,6 +42,7 @@ macro_rules! views {
     };
 }
 
+/// Everything needed to build a [`Simulation`] apart from particles and bodies.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Setup {
     /// Physical parameters.
@@ -561,7 +561,7 @@ impl<D: Dim> Simulation<D> {
         let mut db = vec![0.0; self.grid.bound_active.min(self.bound_out.len())];
         let body_zone = self.gradient_zone_bodies();
         let views = views!(self, &[], &body_zone);
-        let (m, h, zg) = (self.consts.mass, self.consts.h, !body_zone.iter().all(|z| !z));
+        let (m, h, zg) = (self.consts.mass, self.consts.h, body_zone.iter().any(|z| *z));
         match self.setup.numerics.kernel {
             KernelKind::CubicSpline => {
                 interaction::shift_continuity::<D, _>(&CubicSpline::new(h, D::D), m, views, zg, shifts, &mut df, &mut db)
