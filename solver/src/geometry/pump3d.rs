@@ -85,7 +85,7 @@ pub struct Pump3d {
     /// Place the shrouds' particles on rings about the shaft (at the lattice's axial levels,
     /// radii `d2/2 - (j + 1/2) dp`, about `dp` apart along each ring) instead of on the
     /// lattice, so that the turning shrouds are smooth. Lattice shrouds are staircases whose
-    /// steps, turning at the tip speed, paddle the fluid: at dp 6 mm their rims took 39 % of
+    /// steps, turning at the tip speed, paddle the fluid: at dp 6 mm their rims took 38 % of
     /// the shaft torque (VALIDATION.md section 6, session 11). Default false.
     #[serde(default)]
     pub shroud_rings: bool,
