@@ -522,18 +522,13 @@ impl NodeConfig {
                 let names: Vec<&str> = scene.probes.iter().map(|s| s.name.as_str()).collect();
                 return Err(c.err("plant.probes", n, &format!("no such probe in {} (probes: {names:?})", scene.file)));
             }
-            if !topic_segment(n) {
-                return Err(c.err("plant.probes", n, "a probe published as a topic needs a name of letters, digits and '_', starting with a letter"));
-            }
         }
-        if p.probes.is_none() {
-            if let Some(bad) = scene.probes.iter().find(|s| !topic_segment(&s.name)) {
-                return Err(c.err(
-                    "plant.probes",
-                    "(all)",
-                    &format!("scene probe {:?} cannot be a topic name (letters, digits and '_', starting with a letter); list the probes to publish", bad.name),
-                ));
-            }
+        if let Some(bad) = p.published_probes(scene).into_iter().find(|s| !topic_segment(&s.name)) {
+            return Err(c.err(
+                "plant.probes",
+                &bad.name,
+                "a probe published as a topic needs a name of letters, digits and '_', starting with a letter (leaving `probes` out publishes all the scene's probes)",
+            ));
         }
         if scene.scene.dimensions == 3 {
             if let Some(d) = p.depth_2d {
