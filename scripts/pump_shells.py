@@ -13,7 +13,15 @@ particles in cylindrical shells one spacing thick (inner radii `--radii`, m; axi
   - the flux-weighted total head, sum m c_r (p_t - p_t,s) / dr / (M g), with
     p_t = p + rho0 |v|^2 / 2 and p_t,s the mean total pressure of the fluid in the suction
     section's slab (one spacing thick at the scene's suction section);
-and the same flux-weighted total head through the discharge section's slab. Particle
+and the same flux-weighted total head through the discharge section's slab. With `--volute
+ANGLE ...` (degrees from the tongue, in the direction the spiral opens) it also cuts the
+volute of the scene's [pump3d] table by half-planes through the shaft axis, one spacing thick
+(between d2/2 and the spiral wall, same axial extent), and gives the throughflow there, its
+flux-weighted r c_u and total and static heads, next to what the impeller delivered between
+the tongue and that angle (the first shell's fluxes, outward or back, in that sector): a head
+lost along the spiral wall shows as a section head that falls with the angle; a head lost as
+the impeller's discharge mixes into the volute shows as a section head below the delivered
+one from the first sections on. Particle
 pressures carry WCSPH's acoustic noise (hundreds of kPa), so use several snapshots: the
 sums are pooled over them. The point taps of scripts/pump_budget.py give time means; these
 give where the energy flux goes, which point means on one plane cannot.
@@ -42,6 +50,7 @@ def main():
     ap.add_argument("--half-height", type=float, default=0.03, help="axial half-extent of the shells (m), default 0.03")
     ap.add_argument("--dp", type=float, help="particle spacing (m); default the scene's numerics.dp")
     ap.add_argument("--shaft", default="impeller")
+    ap.add_argument("--volute", nargs="+", type=float, metavar="ANGLE", help="volute cross-sections, degrees from the tongue (needs [pump3d])")
     a = ap.parse_args()
     scene = load_scene(a.scene)
     dp = a.dp or scene["numerics"]["dp"]
@@ -54,7 +63,16 @@ def main():
     for need in ("suction", "discharge"):
         if need not in sections:
             fail(f"{a.scene}: no section named {need!r}")
-    r2 = 0.5 * scene.get("pump3d", {}).get("d2", 0.3)
+    p3 = scene.get("pump3d", {})
+    r2 = 0.5 * p3.get("d2", 0.3)
+    if a.volute:
+        if not p3:
+            fail(f"{a.scene}: --volute needs the scene's [pump3d] table (the spiral's geometry)")
+        if any(not 0.0 < x < 360.0 for x in a.volute):
+            fail(f"--volute: angles must lie in (0, 360) degrees from the tongue (got {a.volute})")
+        tongue = math.radians(p3["tongue_deg"])
+        spiral = lambda phi: 0.5 * p3["d3"] + (p3["tongue_thickness"] + p3["throat_width"]) * phi / (2.0 * math.pi)
+    cuts = {x: [0.0] * 7 for x in (a.volute or [])}  # section M, J, energy, static energy; delivered M, J, energy
     radii = a.radii or [round(r2 - 0.02, 4), round(r2 - 0.01, 4), round(r2, 4), round(r2 + 0.005, 4), round(r2 + 0.012, 4)]
 
     def slab(sec, q):
@@ -93,6 +111,20 @@ def main():
                         s[3] += f * r * cu
                         s[4] += f * pt
                         s[5] += 1
+                if cuts and r > r2:
+                    phi = (math.atan2(y, x) - tongue) % (2.0 * math.pi)
+                    for ang, cut in cuts.items():
+                        if r2 <= r < r2 + dp and phi <= math.radians(ang):
+                            f = mass * cr / dp
+                            cut[4] += f
+                            cut[5] += f * r * cu
+                            cut[6] += f * pt
+                        if abs(phi - math.radians(ang)) * r < 0.5 * dp and r < spiral(phi) + 0.5 * dp:
+                            f = mass * cu / dp
+                            cut[0] += f
+                            cut[1] += f * r * cu
+                            cut[2] += f * pt
+                            cut[3] += f * (pt - 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2))
             inside, _ = slab(sections["discharge"], pos)
             if inside:
                 un = sum(v[i] * sections["discharge"]["normal"][i] for i in range(3))
@@ -109,6 +141,17 @@ def main():
               f"{j / m if m else float('nan'):.2f} | {e / m / (rho0 * G) if m else float('nan'):.1f} |")
     if dis_m:
         print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {dis_e / dis_m / (rho0 * G):.1f} |")
+    if cuts:
+        head = lambda e, m: e / m / (rho0 * G) if m else float("nan")
+        print()
+        print(f"Volute sections (delivered: through the {r2 * 1000:.1f}-{(r2 + dp) * 1000:.1f} mm shell between the tongue and the section)")
+        print()
+        print("| angle from tongue | section flow m3/h | section r c_u m2/s | section total head m | section static head m | delivered flow m3/h | delivered r c_u m2/s | delivered total head m |")
+        print("|---|---|---|---|---|---|---|---|")
+        for ang, cut in cuts.items():
+            m, j, e, es, dm, dj, de = (x / k for x in cut)
+            print(f"| {ang:.0f} deg | {m / rho0 * 3600:.0f} | {j / m if m else float('nan'):.2f} | {head(e, m):.1f} | {head(es, m):.1f} | "
+                  f"{dm / rho0 * 3600:.0f} | {dj / dm if dm else float('nan'):.2f} | {head(de, dm):.1f} |")
 
 
 if __name__ == "__main__":
