@@ -5,7 +5,10 @@
 #    profile, see Cargo.toml), including coarse validation cases.
 # 2. Real peers: an rclpy controller (ROS 2 Kilted from PyPI, Fast DDS), a Python eclipse-zenoh
 #    listener and Python mcap / mcap-ros2-support / rosbags readers, against the built node.
-#    Their Python packages are installed into a venv (.venv-peers, git-ignored) from PyPI.
+#    Their Python packages are installed into a venv (.venv-peers, git-ignored) from PyPI, and
+#    our ROS package msgs/ros/pumpsph_msgs is built with colcon against it
+#    (tests/peers/build_msgs.sh, into target/ros_ws), so that the rclpy controller also
+#    receives PumpState and FlowRate through ROS 2's own type support.
 #    Set PUMPSPH_SKIP_PEERS=1 to run only the Rust tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +35,9 @@ venv=.venv-peers
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt -r tests/peers/requirements-colcon.txt
+echo "== colcon build of msgs/ros/pumpsph_msgs"
+eval "$(tests/peers/build_msgs.sh "$venv")"
+export PUMPSPH_PEER_CUSTOM=1
 cargo build -p pumpsph
 tests/peers/run_peer_tests.sh "$PWD/target/debug/pumpsph" "$PWD/$venv/bin/python"

@@ -4,6 +4,8 @@
 #   PYTHON: an interpreter with ros-rclpy ros-std-msgs ros-sensor-msgs ros-geometry-msgs
 #   ros-rosgraph-msgs ros-rmw-fastrtps-cpp eclipse-zenoh mcap mcap-ros2-support rosbags
 #   (default /tmp/venv-ros/bin/python).
+#   PUMPSPH_PEER_CUSTOM=1: the environment holds our colcon-built pumpsph_msgs (eval the output
+#   of tests/peers/build_msgs.sh), and the rclpy controller checks PumpState and FlowRate too.
 # Runs from the workspace root; exits non-zero if any peer test fails.
 set -u
 BIN=$(realpath "${1:?usage: run_peer_tests.sh PATH/TO/pumpsph [PYTHON]}")
@@ -25,9 +27,10 @@ wait_node() { # pid, name, seconds
 # 1. rclpy controller over DDS, lockstep.
 "$BIN" run launch_configs/node_lockstep.toml --ros2 --quiet --end-time 0.8 --record-file "$OUT/ros2.mcap" > "$OUT/node_ros2.log" 2>&1 &
 NODE=$!
-if timeout 150 "$PY" tests/peers/rclpy_controller.py --samples 16; then r=0; else r=1; fi
+CUSTOM=(); [ "${PUMPSPH_PEER_CUSTOM:-0}" = "1" ] && CUSTOM=(--custom)
+if timeout 150 "$PY" tests/peers/rclpy_controller.py --samples 16 "${CUSTOM[@]}"; then r=0; else r=1; fi
 wait_node $NODE rclpy 60; n=$?
-[ $r -eq 0 ] && [ $n -eq 0 ] && pass "rclpy controller (DDS)" || { fail "rclpy controller (DDS) (peer $r, node $n)"; tail -5 "$OUT/node_ros2.log"; }
+[ $r -eq 0 ] && [ $n -eq 0 ] && pass "rclpy controller (DDS${CUSTOM:+, PumpState and FlowRate})" || { fail "rclpy controller (DDS) (peer $r, node $n)"; tail -5 "$OUT/node_ros2.log"; }
 
 # 2. eclipse-zenoh peer, lockstep.
 "$BIN" run launch_configs/node_lockstep.toml --quiet --end-time 0.8 --record-file "$OUT/zenoh.mcap" > "$OUT/node_zenoh.log" 2>&1 &
