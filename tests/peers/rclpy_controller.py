@@ -73,7 +73,8 @@ def main():
     # Wait for the node's command subscription (discovery), then answer the first state.
     # Also wait until the node's state publishers are discovered, so that the answer to the
     # first command is not published before our subscriptions match (lockstep would stall).
-    while pub.get_subscription_count() == 0 or node.count_publishers("/pump/shaft/speed_rpm") == 0 or node.count_publishers("/pump/shaft/wrench") == 0:
+    watched = ["/pump/shaft/speed_rpm", "/pump/shaft/wrench"] + (["/pump/state", "/pump/discharge/flow"] if a.custom else [])
+    while pub.get_subscription_count() == 0 or any(node.count_publishers(t) == 0 for t in watched):
         rclpy.spin_once(node, timeout_sec=0.1)
         if time.monotonic() > deadline:
             print("FAIL: the node's command subscription never matched", file=sys.stderr)
