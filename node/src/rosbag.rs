@@ -30,7 +30,20 @@ pub fn write_metadata(dir: &Path, mcap: &Path) -> Result<()> {
         let _ = writeln!(y, "        name: {}", ch.topic);
         let _ = writeln!(y, "        type: {}", ch.schema_name);
         let _ = writeln!(y, "        serialization_format: cdr");
-        let _ = writeln!(y, "        offered_qos_profiles: []");
+        // The channel's offered QoS (the recorder writes rosbag2's YAML list into its
+        // metadata), as a YAML list here: readers match a topic of metadata.yaml to the file's
+        // channel by name, type, format and QoS (rosbags reads no message when they differ).
+        match ch.metadata.get("offered_qos_profiles").filter(|q| !q.trim().is_empty()) {
+            Some(q) => {
+                let _ = writeln!(y, "        offered_qos_profiles:");
+                for line in q.lines() {
+                    let _ = writeln!(y, "          {line}");
+                }
+            }
+            None => {
+                let _ = writeln!(y, "        offered_qos_profiles: []");
+            }
+        }
         let _ = writeln!(y, "        type_description_hash: \"\"");
         let _ = writeln!(y, "      message_count: {n}");
     }

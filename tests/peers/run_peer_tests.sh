@@ -51,8 +51,15 @@ kill -INT $NODE; wait $NODE; n=$?
 "$BIN" run tests/scenes/node_blowup.toml --quiet --record-file "$OUT/blowup.mcap" > "$OUT/node_blowup.log" 2>&1; n=$?
 [ $n -eq 2 ] && grep -q "SOLVER FAILURE" "$OUT/node_blowup.log" && pass "blow-up reported (exit 2)" || fail "blow-up run exit $n"
 
-# 5. Every recording (and the committed reference) read by mcap-ros2-support and rosbags.
-if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" recordings/reference/paddle_loop_2d.mcap; then
+# 5. A rosbag2 directory (record.rosbag2 = true: metadata.yaml next to the .mcap), the default
+#    plant's config with that one change.
+sed -e "s|^scene = \"\([^\"]*\)\"|scene = \"$ROOT/launch_configs/\1\"|" -e "s|^rosbag2 = false|rosbag2 = true|" launch_configs/node_default.toml > "$OUT/rosbag2.toml"
+"$BIN" run "$OUT/rosbag2.toml" --quiet --end-time 0.3 --record-file "$OUT/bag" > "$OUT/node_rosbag2.log" 2>&1; n=$?
+[ $n -eq 0 ] && [ -f "$OUT/bag/metadata.yaml" ] && pass "rosbag2 directory written" || fail "rosbag2 directory run exit $n"
+
+# 6. Every recording (and the committed reference) read by mcap-ros2-support and rosbags (the
+#    rosbag2 directory through its metadata.yaml).
+if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" "$OUT/bag" recordings/reference/paddle_loop_2d.mcap; then
   pass "recordings read by mcap + rosbags"
 else
   fail "recordings read by mcap + rosbags"
