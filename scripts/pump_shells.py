@@ -124,7 +124,7 @@ def main():
                             cut[0] += f
                             cut[1] += f * r * cu
                             cut[2] += f * pt
-                            cut[3] += f * (pt - 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2))
+                            cut[3] += f * (p - ref_pt)
             inside, _ = slab(sections["discharge"], pos)
             if inside:
                 un = sum(v[i] * sections["discharge"]["normal"][i] for i in range(3))
