@@ -24,7 +24,7 @@ import sys
 
 from pump_scene import fail, load_scene, shaft
 
-G = 9.80665  # the solver's G_HEAD (measure/pump.rs)
+G = 9.81  # the solver's G_HEAD (measure/pump.rs)
 
 
 def mean_sd(xs):

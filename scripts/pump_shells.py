@@ -32,7 +32,7 @@ import math
 
 from pump_scene import fail, load_scene, read_snapshot, shaft
 
-G = 9.80665
+G = 9.81  # the solver's G_HEAD (measure/pump.rs)
 
 
 def read_vtk(path):
