@@ -109,3 +109,38 @@ fn a_file_cut_short_is_rejected_then_recovered() {
     assert_eq!(rec.messages.len(), n);
     assert!(rec.metadata.contains_key("pumpsph"));
 }
+
+/// `record.rosbag2`: a directory with `<dir>_0.mcap` and a `metadata.yaml` whose topics are
+/// the file's channels, each with its message count and the channel's offered QoS as a YAML
+/// list (readers such as rosbags match the two by QoS and read nothing when they differ).
+#[test]
+fn rosbag2_directory_lists_every_channel_with_its_count_and_qos() {
+    let dir = scratch("bag").join("plant_bag");
+    let mut cfg = default_config(Some(&dir));
+    cfg.record.rosbag2 = true;
+    cfg.run.end_time = Some(0.05);
+    let rep = runtime().block_on(run_with(cfg, |_| {}));
+    let r = rep.recording.expect("recording report");
+    assert_eq!(r.path, dir.join("plant_bag_0.mcap"));
+    let rec = Recording::read(&r.path).expect("read the bag's mcap");
+    let yaml = std::fs::read_to_string(dir.join("metadata.yaml")).expect("metadata.yaml");
+    assert!(yaml.starts_with("rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n"), "{yaml}");
+    assert!(yaml.contains(&format!("\n  message_count: {}\n", rec.messages.len())));
+    assert!(yaml.contains("\n  relative_file_paths:\n    - plant_bag_0.mcap\n"));
+    // One block per topic, from "- topic_metadata:" to its message count.
+    let blocks: Vec<&str> = yaml.split("    - topic_metadata:\n").skip(1).collect();
+    assert_eq!(blocks.len(), rec.channels.len());
+    for ch in rec.channels.values() {
+        let b = blocks
+            .iter()
+            .find(|b| b.starts_with(&format!("        name: {}\n", ch.topic)))
+            .unwrap_or_else(|| panic!("no metadata for {}", ch.topic));
+        assert!(b.contains(&format!("        type: {}\n", ch.schema_name)), "{b}");
+        assert!(b.contains(&format!("      message_count: {}\n", rec.on(&ch.topic).count())), "{b}");
+        // The QoS list, indented under its key, line for line the channel's.
+        let qos = &ch.metadata["offered_qos_profiles"];
+        let listed: String = qos.lines().map(|l| format!("          {l}\n")).collect();
+        assert!(b.contains(&format!("        offered_qos_profiles:\n{listed}")), "{}: {b}", ch.topic);
+        assert!(qos.starts_with("- history: 1\n  depth: ") && qos.contains("\n  reliability: "), "{qos}");
+    }
+}
