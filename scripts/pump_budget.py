@@ -22,17 +22,9 @@ import csv
 import math
 import sys
 
-from pump_scene import fail, load_scene, shaft
+from pump_scene import fail, load_scene, mean_sd, shaft
 
 G = 9.81  # the solver's G_HEAD (measure/pump.rs)
-
-
-def mean_sd(xs):
-    xs = [x for x in xs if math.isfinite(x)]
-    if not xs:
-        return float("nan"), float("nan")
-    m = sum(xs) / len(xs)
-    return m, math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs))
 
 
 def main():

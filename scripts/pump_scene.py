@@ -1,6 +1,8 @@
-"""Shared by scripts/pump_budget.py, pump_shells.py and pump_torque.py: read a scene file and
-find its shaft body, and read particle snapshots, failing with a message that names the file."""
+"""Shared by scripts/pump_budget.py, pump_shells.py, pump_torque.py and pump_window.py: read a
+scene file and find its shaft body, read particle snapshots (failing with a message that names
+the file), and the mean and spread of a series."""
 
+import math
 import re
 import struct
 import sys
@@ -9,6 +11,15 @@ import tomllib
 
 def fail(msg):
     sys.exit(f"error: {msg}")
+
+
+def mean_sd(xs):
+    """Mean and (population) standard deviation of the finite values of xs; NaN when none."""
+    xs = [x for x in xs if math.isfinite(x)]
+    if not xs:
+        return math.nan, math.nan
+    m = sum(xs) / len(xs)
+    return m, math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs))
 
 
 def load_scene(path):

@@ -22,17 +22,9 @@ import csv
 import math
 import sys
 
-from pump_scene import fail, load_scene
+from pump_scene import fail, load_scene, mean_sd
 
 G_HEAD = 9.81  # measure/pump.rs G_HEAD
-
-
-def mean_sd(xs):
-    xs = [x for x in xs if math.isfinite(x)]
-    if not xs:
-        return math.nan, math.nan
-    m = sum(xs) / len(xs)
-    return m, (sum((x - m) ** 2 for x in xs) / len(xs)) ** 0.5
 
 
 def column(header, name, path):
