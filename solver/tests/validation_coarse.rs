@@ -47,9 +47,15 @@ fn dambreak_2d_coarse_front_follows_martin_moyce() {
     assert!(ko < 0.12, "front vs Koshizuka & Oka: mean relative error {ko:.3} (tolerance 0.12)");
     // The run keeps its time series (written to <study>_series.csv): the front starts at the
     // column's toe (a = 57.15 mm, plus half a spacing) and ends downstream of it.
-    assert_eq!(r.series_columns, ["front_m"]);
+    // Beside it, Martin & Moyce's front in metres at the same times (NaN outside the record),
+    // which the series chart draws over it.
+    assert_eq!(r.series_columns, ["front_m", "martin_moyce_front_m"]);
     let (first, last) = (r.series.first().expect("series").1[0], r.series.last().expect("series").1[0]);
     assert!((first - 0.05715).abs() < 0.003 && last > 2.0 * first, "front series {first:.4} -> {last:.4} m");
+    let both: Vec<(f64, f64)> = r.series.iter().map(|s| (s.1[0], s.1[1])).filter(|p| p.1.is_finite()).collect();
+    assert!(both.len() > 10, "{} samples inside the experiment's record", both.len());
+    let rel = both.iter().map(|(s, e)| (s - e).abs() / e).sum::<f64>() / both.len() as f64;
+    assert!(rel < 0.10, "series against the experiment column: mean relative difference {rel:.3}");
 }
 
 #[test]

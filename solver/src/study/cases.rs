@@ -158,6 +158,15 @@ fn default_data_dir() -> PathBuf {
 /// Columns of a case's sampled series (the widest case's count).
 pub const SERIES_WIDTH: usize = 6;
 
+/// Reference columns of the series (analytic solutions, experiments) and the column each is
+/// drawn over in the series chart: (reference, simulated).
+pub const SERIES_OVERLAYS: &[(&str, &str)] = &[
+    ("stoker_front_m", "bore_front_m"),
+    ("stoker_plateau_m", "plateau_depth_m"),
+    ("martin_moyce_front_m", "front_m"),
+    ("experiment_force_x_n", "force_x_n"),
+];
+
 /// A series row from the case's filled columns, zero after them.
 fn row(v: &[f64]) -> [f64; SERIES_WIDTH] {
     let mut r = [0.0; SERIES_WIDTH];
@@ -183,6 +192,10 @@ pub struct Evaluator {
     pump_zones: Vec<(String, Vec<(f64, f64)>)>,
     /// Wet-bed case: Stoker's solution for the scene's depths and gravity.
     stoker: Option<Stoker>,
+    /// The experiment the series is compared with, in the series' own units, as (t, value):
+    /// the surge front of Martin & Moyce (2D dam break) or the force on the column (Yeh &
+    /// Petroff); empty when the case has none or its data file cannot be read.
+    experiment: Vec<(f64, f64)>,
     /// The metric the charts use as "the error" of this case.
     pub primary: &'static str,
 }
@@ -219,6 +232,19 @@ impl Evaluator {
             Case::WetDambreak2d { h0, h1, .. } => Stoker::new(*h0, *h1, g),
             _ => None,
         };
+        let experiment = match case {
+            Case::Dambreak2d { a, data_dir } => {
+                // Martin & Moyce's front Z = x / a at T = t sqrt(2 g / a) (g = 9.81, as in finish).
+                let scale = (2.0 * 9.81 / a).sqrt();
+                load_surge_front_from_dir(data_dir.clone().unwrap_or_else(default_data_dir), SurgeFrontSource::MartinMoyceA225)
+                    .map(|e| e.into_iter().map(|(tt, z)| (tt / scale, z * a)).collect())
+                    .unwrap_or_default()
+            }
+            Case::YehPetroff { data_dir, .. } => {
+                YehPetroffSource::PysphForce.load_from_dir(data_dir.clone().unwrap_or_else(default_data_dir)).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
         Evaluator {
             case: case.clone(),
             dp: scene.numerics.dp,
@@ -232,6 +258,7 @@ impl Evaluator {
             pump_window: Vec::new(),
             pump_zones: Vec::new(),
             stoker,
+            experiment,
             primary,
         }
     }
@@ -303,7 +330,7 @@ impl Evaluator {
             Case::Dambreak2d { .. } => {
                 let snap = sim.fluid_snapshot();
                 let xf = snap.pos.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * self.dp;
-                self.series.push((t, row(&[xf])));
+                self.series.push((t, row(&[xf, self.experiment_at(t)])));
             }
             Case::Pump { shaft, depth_2d, window, dz, euler, .. } => {
                 let Some((ss, sd)) = &self.pump_sections else { return };
@@ -345,9 +372,14 @@ impl Evaluator {
             Case::YehPetroff { body, .. } => {
                 let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
                 let u = self.probe.map(|p| sim.probe(p).velocity[0]).unwrap_or(f64::NAN);
-                self.series.push((t, row(&[fx, if u.is_finite() { u } else { 0.0 }])));
+                self.series.push((t, row(&[fx, if u.is_finite() { u } else { 0.0 }, self.experiment_at(t)])));
             }
         }
+    }
+
+    /// The experiment interpolated at `t`; NaN outside its record or without one.
+    fn experiment_at(&self, t: f64) -> f64 {
+        interp_series(&self.experiment, t).unwrap_or(f64::NAN)
     }
 
     /// Pressure noise at the first probe: rms of the second difference over `p_scale`
@@ -522,9 +554,11 @@ impl Evaluator {
         out
     }
 
-    /// The sampled series (time, values) for plotting: dam-break front (m); force (N) and
-    /// velocity (m/s); or pump flow (m^3/h), head (m), torque (N m), shaft power (W) and the
-    /// two flange pressures (kPa). Unused columns are zero.
+    /// The sampled series (time, values) for plotting: dam-break front (m) and Martin &
+    /// Moyce's; force (N), velocity (m/s) and the experiment's force; or pump flow (m^3/h),
+    /// head (m), torque (N m), shaft power (W) and the two flange pressures (kPa). Unused
+    /// columns are zero; an experiment's column is NaN outside its record. See
+    /// [`SERIES_OVERLAYS`] for which column the chart draws each reference over.
     pub fn series(&self) -> &[(f64, [f64; SERIES_WIDTH])] {
         &self.series
     }
@@ -533,9 +567,9 @@ impl Evaluator {
     /// empty for cases without a time series.
     pub fn series_columns(&self) -> &'static [&'static str] {
         match self.case {
-            Case::Dambreak2d { .. } => &["front_m"],
+            Case::Dambreak2d { .. } => &["front_m", "martin_moyce_front_m"],
             Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m"],
-            Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s"],
+            Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s", "experiment_force_x_n"],
             Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w", "p_suction_kpa", "p_discharge_kpa"],
             Case::None | Case::Poiseuille { .. } | Case::Couette { .. } | Case::StillWater { .. } => &[],
         }
@@ -565,5 +599,35 @@ mod tests {
         // Without the bore (bed depth everywhere downstream) there is no front.
         let bed: Vec<[f64; 3]> = pos.iter().copied().filter(|p| p[0] < gate || p[1] < 0.01).collect();
         assert_eq!(wet_bed_front_and_plateau(&bed, dp, gate, &st, t).0, 0.0);
+    }
+
+    fn scene(rel: &str) -> Scene {
+        Scene::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../launch_configs").join(rel)).expect("scene")
+    }
+
+    /// The experiment columns carry the record in the series' units, interpolated at the
+    /// sample's time, and nothing outside it; every reference column names a column of its
+    /// case to be drawn over.
+    #[test]
+    fn experiment_columns_hold_the_record_in_the_series_units() {
+        let yp = Evaluator::new(&Case::YehPetroff { body: "column".into(), data_dir: None }, &scene("validation/yeh_petroff_3d.toml"));
+        // Raad & Bidoae's force, digitised by PySPH: about 33 N at 0.40 s, none before 0.3 s.
+        let peak = yp.experiment.iter().copied().fold((0.0, 0.0), |m: (f64, f64), p| if p.1 > m.1 { p } else { m });
+        assert!((peak.0 - 0.40).abs() < 0.03 && (peak.1 - 33.0).abs() < 3.0, "peak {peak:?}");
+        assert!((yp.experiment_at(peak.0) - peak.1).abs() < 1e-9);
+        assert!(yp.experiment_at(-1.0).is_nan() && yp.experiment_at(100.0).is_nan());
+        let db = Evaluator::new(&Case::Dambreak2d { a: 0.05715, data_dir: None }, &scene("validation/dambreak_2d.toml"));
+        // Martin & Moyce's first reading: Z = 1.22 at T = 0.83 (x = Z a, t = T / sqrt(2 g / a));
+        // at the knot T = 2.547 it reads Z = 2.995.
+        let scale = (2.0 * 9.81 / 0.05715f64).sqrt();
+        let (t0, x0) = db.experiment[0];
+        assert!((t0 * scale - 0.83).abs() < 0.05 && (x0 / 0.05715 - 1.22).abs() < 0.05, "first {t0} {x0}");
+        assert!((db.experiment_at(2.547 / scale) - 2.995 * 0.05715).abs() < 1e-9);
+        for case in [&yp, &db] {
+            let cols = case.series_columns();
+            for (r, over) in SERIES_OVERLAYS {
+                assert_eq!(cols.contains(r), cols.contains(over), "{r} over {over} in {cols:?}");
+            }
+        }
     }
 }

@@ -96,20 +96,32 @@ fn scatter(
     root.present().map_err(|e| err(path, e))
 }
 
-/// Every run's time series, one panel per column of the case, one line per run.
+/// Every run's time series, one panel per column of the case, one line per run; a reference
+/// column (`cases::SERIES_OVERLAYS`: an analytic solution or an experiment) is drawn in black
+/// over the column it belongs to, once, from the first run that has it.
 fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
     let cols = super::run::series_columns(records);
     let runs: Vec<&RunRecord> = records.iter().filter(|r| !r.series.is_empty()).collect();
     if cols.is_empty() || runs.is_empty() {
         return Ok(());
     }
-    let root = SVGBackend::new(path, (900, 40 + 300 * cols.len() as u32)).into_drawing_area();
+    let index = |c: &str| cols.iter().position(|x| *x == c);
+    let overlays = |k: usize| -> Vec<usize> {
+        super::cases::SERIES_OVERLAYS.iter().filter(|(_, over)| index(over) == Some(k)).filter_map(|(r, _)| index(r)).collect()
+    };
+    let panels: Vec<usize> = (0..cols.len()).filter(|&k| (0..cols.len()).all(|p| !overlays(p).contains(&k))).collect();
+    let root = SVGBackend::new(path, (900, 40 + 300 * panels.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let root = root.titled(&format!("{name}: time series per run"), ("sans-serif", 20)).map_err(|e| err(path, e))?;
     let t1 = runs.iter().flat_map(|r| r.series.last().map(|s| s.0)).fold(0.0f64, f64::max).max(1e-9);
-    for (k, panel) in root.split_evenly((cols.len(), 1)).iter().enumerate() {
-        let finite = || runs.iter().flat_map(|r| r.series.iter().map(move |s| s.1[k])).filter(|v| v.is_finite());
-        let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    for (&k, panel) in panels.iter().zip(root.split_evenly((panels.len(), 1)).iter()) {
+        let refs = overlays(k);
+        let drawn: Vec<usize> = std::iter::once(k).chain(refs.iter().copied()).collect();
+        let (lo, hi) = runs
+            .iter()
+            .flat_map(|r| r.series.iter().flat_map(|s| drawn.iter().map(move |&j| s.1[j])))
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         let (lo, hi) = if lo < hi { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0) };
         let mut ch = ChartBuilder::on(panel)
             .margin(10)
@@ -124,6 +136,13 @@ fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
                 .map_err(|e| err(path, e))?
                 .label(r.labels.join(" / "))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
+        for &j in &refs {
+            let Some(r) = runs.iter().find(|r| r.series.iter().any(|s| s.1[j].is_finite())) else { continue };
+            ch.draw_series(LineSeries::new(r.series.iter().map(|s| (s.0, s.1[j])).filter(|p| p.1.is_finite()), BLACK.stroke_width(1)))
+                .map_err(|e| err(path, e))?
+                .label(cols[j])
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
         ch.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).draw().map_err(|e| err(path, e))?;
     }
@@ -193,11 +212,38 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
 
 #[cfg(test)]
 mod tests {
-    use super::pareto;
+    use super::{pareto, series_chart};
+    use crate::study::run::{Outcome, RunRecord};
 
     #[test]
     fn pareto_front_keeps_only_undominated_runs() {
         let pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.2), (0.5, 0.9), (4.0, 0.25)];
         assert_eq!(pareto(&pts), vec![3, 0, 2]);
+    }
+
+    /// A reference column is drawn over its column's panel, not in a panel of its own.
+    #[test]
+    fn series_chart_draws_the_experiment_over_the_simulated_column() {
+        let series = (0..50).map(|i| (i as f64 * 0.01, [i as f64, 0.5, if i > 20 { 30.0 } else { f64::NAN }, 0.0, 0.0, 0.0])).collect();
+        let rec = RunRecord {
+            labels: vec!["run".into()],
+            dp: Some(0.01),
+            particles: 1,
+            steps: 1,
+            sim_time: 0.5,
+            wall_s: 1.0,
+            particle_steps_per_second: 1.0,
+            metrics: Vec::new(),
+            outcome: Outcome::Completed,
+            series,
+            series_columns: &["force_x_n", "probe_u_m_s", "experiment_force_x_n"],
+        };
+        let path = std::env::temp_dir().join(format!("pumpsph-series-chart-{}.svg", std::process::id()));
+        series_chart(&path, "t", &[rec]).expect("chart");
+        let svg = std::fs::read_to_string(&path).expect("svg");
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(svg.matches("simulated time (s)").count(), 2, "two panels for three columns");
+        assert_eq!(svg.matches("experiment_force_x_n").count(), 1, "the reference is a legend entry, not a panel");
+        assert!(svg.contains("force_x_n") && svg.contains("probe_u_m_s"));
     }
 }
