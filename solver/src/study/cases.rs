@@ -525,8 +525,10 @@ impl Evaluator {
                 if let Some(ti) = first_crossing_time(&force, 1.0) {
                     out.push(("impact_time_s".into(), ti));
                 }
-                if let Ok(exp) = YehPetroffSource::PysphForce.load_from_dir(&dir) {
-                    if let Ok(s) = n_m_measures(&force, &exp) {
+                // The experiment's force, loaded once with the case (empty if unreadable).
+                if !self.experiment.is_empty() {
+                    let exp = &self.experiment;
+                    if let Ok(s) = n_m_measures(&force, exp) {
                         out.push(("force_n".into(), s.n));
                         out.push(("force_m".into(), s.m));
                         out.push(("force_samples".into(), s.samples_used as f64));
@@ -534,7 +536,7 @@ impl Evaluator {
                     // Diagnostic, not the paper's measure: how much of N is the impact's timing
                     // (rises timed at a quarter of the experiment's peak, above its digitisation
                     // scatter of a few newtons).
-                    if let Some((lag, s)) = rise_aligned_n_m(&force, &exp, IMPACT_FRACTION) {
+                    if let Some((lag, s)) = rise_aligned_n_m(&force, exp, IMPACT_FRACTION) {
                         out.push(("impact_lag_s".into(), lag));
                         out.push(("force_n_aligned".into(), s.n));
                         out.push(("force_m_aligned".into(), s.m));
