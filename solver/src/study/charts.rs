@@ -109,7 +109,9 @@ fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
     let overlays = |k: usize| -> Vec<usize> {
         super::cases::SERIES_OVERLAYS.iter().filter(|(_, over)| index(over) == Some(k)).filter_map(|(r, _)| index(r)).collect()
     };
-    let panels: Vec<usize> = (0..cols.len()).filter(|&k| (0..cols.len()).all(|p| !overlays(p).contains(&k))).collect();
+    // Reference columns whose simulated column is present go into that column's panel.
+    let drawn_over: Vec<usize> = (0..cols.len()).flat_map(overlays).collect();
+    let panels: Vec<usize> = (0..cols.len()).filter(|k| !drawn_over.contains(k)).collect();
     let root = SVGBackend::new(path, (900, 40 + 300 * panels.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let root = root.titled(&format!("{name}: time series per run"), ("sans-serif", 20)).map_err(|e| err(path, e))?;
