@@ -34,7 +34,7 @@
 //! become buffer particles and are deleted once they are a zone depth behind it. Created and
 //! deleted particles are counted per zone (they are not "lost").
 //!
-//! Measured (`solver/tests/open_boundaries.rs`): a 10 kPa difference between a pressure inlet
+//! Measured (`solver/tests/physics/open_boundaries.rs`): a 10 kPa difference between a pressure inlet
 //! and a throttled outlet drives the frictionless column flow to within 3 % of the analytic
 //! steady speed on a 20 kPa and on a 60 kPa background. The older density coupling (the zone
 //! pressure carried only by the buffer's density) makes the buffer a dynamic wall that the
@@ -234,7 +234,7 @@ pub enum PressureCoupling {
     /// only through the pressure term across the interface. Kept to show where it fails: the
     /// buffer behaves like a dynamic wall, the fluid stands off it by a gap, and the interface
     /// holds a pressure jump that grows with the absolute pressure level (measured in
-    /// `solver/tests/open_boundaries.rs`).
+    /// `solver/tests/physics/open_boundaries.rs`).
     Density,
 }
 

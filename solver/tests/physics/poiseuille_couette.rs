@@ -2,7 +2,7 @@
 //! solutions of Morris, Fox & Zhu (1997): L2 error of the velocity profile within 2 % at steady
 //! state at the default resolution, and the convergence order over three resolutions.
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
 use pumpsph_solver::scene::Scene;

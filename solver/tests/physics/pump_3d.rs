@@ -4,7 +4,7 @@
 //! turns the impeller the right way with the fluid torque opposing it, raises the discharge
 //! pressure over the suction pressure and starts the flow out of the discharge.
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::geometry::pump3d::Zone;
 use pumpsph_solver::geometry::shapes::Lattice;

@@ -2,7 +2,7 @@
 //! the paddle plus the torque on the walls equals minus the rate of change of the fluid's
 //! angular momentum (within 5 % over a window).
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::D2;
 

@@ -11,7 +11,7 @@
 //! continuity equation like any other motion. With it, `full` drifts no more than the loop
 //! without shifting at all.
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::D2;
 

@@ -3,7 +3,7 @@
 //! opposes the rotation, the head rises with speed, and
 //! the closed-loop inlet keeps the fluid mass constant.
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::scene::MotionProfile;
 use pumpsph_solver::D2;

@@ -1,0 +1,19 @@
+//! The solver's integration tests that step scenes through the generic `Simulation<D>` API,
+//! in one test binary. Each test file of its own re-instantiates and optimises the solver's
+//! generic step code (opt-level 3, see the workspace Cargo.toml): seven such binaries took
+//! about 540 s of compile time on a 2-core VM, this one 105 s (cargo --timings, 2026-12-17).
+//! The tests that use only the non-generic API (`scene::build`, `study::run_variant`) stay in
+//! files of their own beside this folder.
+//!
+//! Run one module with `cargo test -p pumpsph-solver --test physics pump_3d::`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod body_loads;
+mod density_diffusion;
+mod open_boundaries;
+mod poiseuille_couette;
+mod pump_2d;
+mod pump_3d;
+mod shifting_drift;
