@@ -84,9 +84,9 @@ fn every_node_config_in_launch_configs_runs_a_publish_period() {
             c.zenoh.enabled = false;
             c.record.enabled = false;
             c.run.mode = pumpsph_node::config::RunMode::Free;
-            // Two publish periods, at most 0.02 s: a heavy (3D) plant with a short publish
-            // period stays CI-sized.
-            c.run.end_time = Some((2.0 * c.run.publish_period).min(0.02));
+            // One publish period, at most 0.02 s: the plant samples at t = 0 and at the end,
+            // and the 3D pump (5 mm, 1 ms period, about 150 steps) stays CI-sized.
+            c.run.end_time = Some(c.run.publish_period.min(0.02));
             let rep = runtime().block_on(run_with(c, |_| {}));
             assert!(matches!(rep.stop, StopReason::EndTime), "{}: {:?}", p.display(), rep.stop);
             assert!(rep.samples >= 2, "{}", p.display());
