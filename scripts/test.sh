@@ -5,13 +5,33 @@
 #    profile, see Cargo.toml), including coarse validation cases.
 # 2. Real peers: an rclpy controller (ROS 2 Kilted from PyPI, Fast DDS), a Python eclipse-zenoh
 #    listener and Python mcap / mcap-ros2-support / rosbags readers, against the built node.
-#    Their Python packages are installed into a venv (.venv-peers, git-ignored) from PyPI, and
-#    our ROS package msgs/ros/pumpsph_msgs is built with colcon against it
-#    (tests/peers/build_msgs.sh, into target/ros_ws), so that the rclpy controller also
-#    receives PumpState and FlowRate through ROS 2's own type support.
+#    Their Python packages are installed into a venv (.venv-peers, git-ignored) from PyPI, in
+#    the background while cargo builds and tests, and our ROS package msgs/ros/pumpsph_msgs is
+#    built with colcon against it (tests/peers/build_msgs.sh, into target/ros_ws), so that the
+#    rclpy controller also receives PumpState and FlowRate through ROS 2's own type support.
 #    Set PUMPSPH_SKIP_PEERS=1 to run only the Rust tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+peers=1
+if [ "${PUMPSPH_SKIP_PEERS:-0}" = "1" ] || [ ! -x tests/peers/run_peer_tests.sh ]; then
+  peers=0
+fi
+# The peers' venv is installed from PyPI while cargo builds and tests (mostly download time:
+# it would otherwise add that much to the run); its log is printed if it fails.
+venv=.venv-peers
+setup_log=$(mktemp /tmp/pumpsph-peer-setup.XXXXXX)
+setup_pid=
+if [ "$peers" = "1" ]; then
+  (
+    if [ ! -x "$venv/bin/python" ]; then
+      python3 -m venv "$venv"
+    fi
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt -r tests/peers/requirements-colcon.txt
+  ) > "$setup_log" 2>&1 &
+  setup_pid=$!
+  trap '[ -n "$setup_pid" ] && kill "$setup_pid" 2>/dev/null; true' EXIT
+fi
 
 echo "== cargo test --workspace"
 cargo test --workspace --no-fail-fast 2>&1 | tee /tmp/pumpsph-cargo-test.log
@@ -31,11 +51,13 @@ if [ ! -x tests/peers/run_peer_tests.sh ]; then
 fi
 
 echo "== real-peer tests (rclpy, eclipse-zenoh, mcap, rosbags)"
-venv=.venv-peers
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
+if ! wait "$setup_pid"; then
+  setup_pid=
+  echo "installing the peers' venv ($venv) failed:"
+  cat "$setup_log"
+  exit 1
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt -r tests/peers/requirements-colcon.txt
+setup_pid=
 echo "== colcon build of msgs/ros/pumpsph_msgs"
 eval "$(tests/peers/build_msgs.sh "$venv")"
 export PUMPSPH_PEER_CUSTOM=1

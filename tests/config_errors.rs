@@ -1,5 +1,5 @@
 //! Config errors name the file, the field and the allowed range; every node config in
-//! launch_configs/ loads, prepares and runs at least one publish period.
+//! launch_configs/ loads, prepares, steps and publishes (its t = 0 and final samples).
 
 use std::path::Path;
 
@@ -73,7 +73,7 @@ fn mapping_must_name_scene_objects() {
 }
 
 #[test]
-fn every_node_config_in_launch_configs_runs_a_publish_period() {
+fn every_node_config_in_launch_configs_loads_prepares_steps_and_publishes() {
     let dir = root().join("launch_configs");
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).expect("launch_configs") {
@@ -84,9 +84,9 @@ fn every_node_config_in_launch_configs_runs_a_publish_period() {
             c.zenoh.enabled = false;
             c.record.enabled = false;
             c.run.mode = pumpsph_node::config::RunMode::Free;
-            // One publish period, at most 0.02 s: the plant samples at t = 0 and at the end,
-            // and the 3D pump (5 mm, 1 ms period, about 150 steps) stays CI-sized.
-            c.run.end_time = Some(c.run.publish_period.min(0.02));
+            // One publish period, at most 0.2 ms: the plant samples at t = 0 and at the end,
+            // and the 3D pump (5 mm, 1 ms period) runs about 30 steps instead of 150.
+            c.run.end_time = Some(c.run.publish_period.min(2.0e-4));
             let rep = runtime().block_on(run_with(c, |_| {}));
             assert!(matches!(rep.stop, StopReason::EndTime), "{}: {:?}", p.display(), rep.stop);
             assert!(rep.samples >= 2, "{}", p.display());
