@@ -13,16 +13,19 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-peers=1
-if [ "${PUMPSPH_SKIP_PEERS:-0}" = "1" ] || [ ! -x tests/peers/run_peer_tests.sh ]; then
-  peers=0
+# Why the peer tests do not run, if they do not (decided once, reported after cargo).
+skip_peers=
+if [ "${PUMPSPH_SKIP_PEERS:-0}" = "1" ]; then
+  skip_peers="peer tests skipped (PUMPSPH_SKIP_PEERS=1)"
+elif [ ! -x tests/peers/run_peer_tests.sh ]; then
+  skip_peers="no peer tests in this checkout"
 fi
 # The peers' venv is installed from PyPI while cargo builds and tests (mostly download time:
 # it would otherwise add that much to the run); its log is printed if it fails.
 venv=.venv-peers
-setup_log=$(mktemp /tmp/pumpsph-peer-setup.XXXXXX)
 setup_pid=
-if [ "$peers" = "1" ]; then
+if [ -z "$skip_peers" ]; then
+  setup_log=$(mktemp /tmp/pumpsph-peer-setup.XXXXXX)
   (
     if [ ! -x "$venv/bin/python" ]; then
       python3 -m venv "$venv"
@@ -41,12 +44,8 @@ if [ "$status" -ne 0 ]; then
   exit "$status"
 fi
 
-if [ "${PUMPSPH_SKIP_PEERS:-0}" = "1" ]; then
-  echo "== peer tests skipped (PUMPSPH_SKIP_PEERS=1)"
-  exit 0
-fi
-if [ ! -x tests/peers/run_peer_tests.sh ]; then
-  echo "== no peer tests in this checkout"
+if [ -n "$skip_peers" ]; then
+  echo "== $skip_peers"
   exit 0
 fi
 
