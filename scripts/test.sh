@@ -33,12 +33,14 @@ if [ -z "$skip_peers" ]; then
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/peers/requirements.txt -r tests/peers/requirements-colcon.txt
   ) > "$setup_log" 2>&1 &
   setup_pid=$!
-  trap '[ -n "$setup_pid" ] && kill "$setup_pid" 2>/dev/null; true' EXIT
+  # (An if, not `&&`: under set -e a failed kill in the trap would replace the exit status.)
+  trap 'if [ -n "$setup_pid" ]; then kill "$setup_pid" 2>/dev/null || true; fi' EXIT
 fi
 
 echo "== cargo test --workspace"
-cargo test --workspace --no-fail-fast 2>&1 | tee /tmp/pumpsph-cargo-test.log
-status=${PIPESTATUS[0]}
+# Under `set -e -o pipefail` a bare failing pipeline would exit before the message below.
+status=0
+cargo test --workspace --no-fail-fast 2>&1 | tee /tmp/pumpsph-cargo-test.log || status=${PIPESTATUS[0]}
 if [ "$status" -ne 0 ]; then
   echo "cargo test failed (exit $status)"
   exit "$status"
