@@ -9,8 +9,10 @@
 //!
 //! - **velocity**: along the surface normal, either fixed by the scene, *extrapolated* (the
 //!   volume-weighted mean normal velocity of the fluid in the slab of one kernel support in
-//!   front of the surface: a plug-flow assumption, so put zones where the flow is pipe-like)
-//!   or *matched* to an outlet's flux. Backflow is not modelled: the speed is clamped at zero
+//!   front of the surface: a plug-flow assumption, so put zones where the flow is pipe-like),
+//!   an outlet's *throughput* (the volume flux of the fluid it absorbs, filtered: what a
+//!   throttled outlet should use, see [`ZoneVelocity::Throughput`]) or *matched* to an
+//!   outlet's flux. Backflow is not modelled: the speed is clamped at zero
 //!   in the reverse direction, so a closed valve stops the flow instead of reversing it.
 //! - **pressure** (`pressure` set), with the default *gradient* coupling
 //!   ([`PressureCoupling`]):
@@ -34,9 +36,10 @@
 //! become buffer particles and are deleted once they are a zone depth behind it. Created and
 //! deleted particles are counted per zone (they are not "lost").
 //!
-//! Measured (`solver/tests/physics/open_boundaries.rs`): a 10 kPa difference between a pressure inlet
-//! and a throttled outlet drives the frictionless column flow to within 3 % of the analytic
-//! steady speed on a 20 kPa and on a 60 kPa background. The older density coupling (the zone
+//! Measured (`solver/tests/physics/open_boundaries.rs`): a 10 kPa difference between a pressure
+//! inlet and a throttled outlet drives the frictionless column flow to within 2 % of the
+//! analytic steady speed on a 20 kPa and on a 60 kPa background with the outlet's throughput
+//! speed (within 3 % with the extrapolated one). The older density coupling (the zone
 //! pressure carried only by the buffer's density) makes the buffer a dynamic wall that the
 //! fluid stands off: the interface held half the drive on the 60 kPa background, and 0.4-0.8
 //! bar in the 3D pump (VALIDATION.md section 6).
@@ -212,6 +215,14 @@ pub enum ZoneVelocity {
         /// Name of the zone whose flux this inlet returns.
         zone: String,
     },
+    /// Outlets: the volume flux of the fluid the outlet absorbs (the volumes `m / rho` of
+    /// the particles that crossed its surface, per area and time), filtered over
+    /// `relaxation` (default 0.02 s). The buffer then moves as fast as the fluid joins it and
+    /// stays at the lattice's fill, and a valve's loss follows the flux that passes it.
+    /// `extrapolated` measures the speed on the fluid within a kernel support of the
+    /// surface, which speeds up into a buffer that runs ahead of it: in the 3D pump that
+    /// feedback ran the valve's speed 19 % above the pipe's (VALIDATION.md section 6).
+    Throughput,
 }
 
 /// How a pressure zone imposes its pressure on the fluid.
@@ -328,6 +339,10 @@ pub struct OpenBoundaryState {
     /// the slab's mean density.
     #[serde(default)]
     pub front_pressure: f64,
+    /// Outlets: the speed of the fluid absorbed in the last step, the volume of the particles
+    /// that crossed the surface over area and step (m/s; unfiltered).
+    #[serde(default)]
+    pub absorbed_speed: f64,
 }
 
 /// Default time constant (s) of the integral part of a pressure inlet's speed
@@ -370,6 +385,7 @@ impl<D: Dim> Simulation<D> {
             backflow: 0,
             bias: 0.0,
             front_pressure: 0.0,
+            absorbed_speed: 0.0,
         };
         Ok(())
     }
@@ -481,6 +497,7 @@ impl<D: Dim> Simulation<D> {
                     st.speed
                 }
             }
+            ZoneVelocity::Throughput => st.absorbed_speed,
         };
         // A pressure inlet (gradient coupling) adds the acoustic velocity of the pressure
         // deficit in front of it, `(p_zone - p_front) / (rho0 c0)`, to its base speed, plus
@@ -498,7 +515,10 @@ impl<D: Dim> Simulation<D> {
             }
             _ => base,
         };
-        let speed = if spec.relaxation > 0.0 && (gradient || matches!(spec.velocity, ZoneVelocity::Extrapolated)) {
+        let speed = if matches!(spec.velocity, ZoneVelocity::Throughput) {
+            // The absorbed flux comes in whole particles: always filtered.
+            st.speed + (target - st.speed) * (dt / tau).min(1.0)
+        } else if spec.relaxation > 0.0 && (gradient || matches!(spec.velocity, ZoneVelocity::Extrapolated)) {
             st.speed + (target - st.speed) * (dt / spec.relaxation).min(1.0)
         } else {
             target
@@ -574,6 +594,7 @@ impl<D: Dim> Simulation<D> {
         }
         // Outlet: fluid that crossed the surface joins the buffer.
         let mut absorbed = 0usize;
+        let mut absorbed_volume = 0.0f64;
         let mut backflow = 0usize;
         // Planar inlets delete fluid that flows back into the buffer or is pressed into the
         // wall beside it (it would sit behind the buffer, unconnected). A ring inlet does not:
@@ -608,6 +629,7 @@ impl<D: Dim> Simulation<D> {
                     }
                 }
                 for &i in &moved {
+                    absorbed_volume += (c.mass / self.fluid.rho[i]) as f64;
                     let p = self.fluid.pos64[i];
                     let id = self.fluid.id[i];
                     self.bound.push(p, buffer_vel(p.to3()), rho, id, body);
@@ -624,6 +646,9 @@ impl<D: Dim> Simulation<D> {
         }
         let st = &mut self.open[z];
         st.transferred += (new_fluid.len() + absorbed) as u64;
+        if spec.kind == ZoneKind::Outlet && dt > 0.0 {
+            st.absorbed_speed = absorbed_volume / (area * dt);
+        }
         st.backflow += backflow as u64;
         let bd = &mut self.bodies[body as usize];
         bd.particle_count = bd.particle_count + absorbed - removed_buffer;

@@ -220,7 +220,7 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     }
     let text = std::str::from_utf8(r.block()?).map_err(|_| r.err("metadata is not UTF-8"))?;
     let meta: Meta = serde_json::from_str(text).map_err(|e| r.err(format!("metadata: {e}")))?;
-    if &meta.setup != sim.setup() {
+    if !same_physics(&meta.setup, sim.setup()) {
         return Err(r.err("written by a scene with different physics or numerics"));
     }
     let fluid = read_set::<D>(&mut r)?;
@@ -237,4 +237,24 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     sim.clock = meta.clock;
     sim.open = meta.open;
     Ok(())
+}
+
+/// Whether a checkpoint written with `saved` may continue under `now`: the same physics and
+/// numerics, except the open boundaries' control settings (pressure, velocity mode, throttle,
+/// relaxation, integral time), which a restart may change, as a test rig moves its valve
+/// from a settled operating point to the next. The zones' names, kinds, surfaces and depths
+/// must agree: they place the buffer particles.
+fn same_physics(saved: &Setup, now: &Setup) -> bool {
+    if saved.open_boundaries.len() != now.open_boundaries.len() {
+        return false;
+    }
+    let mut saved = saved.clone();
+    for (s, n) in saved.open_boundaries.iter_mut().zip(&now.open_boundaries) {
+        s.pressure = n.pressure;
+        s.velocity = n.velocity.clone();
+        s.throttle_zeta = n.throttle_zeta;
+        s.relaxation = n.relaxation;
+        s.integral_time = n.integral_time;
+    }
+    saved == *now
 }

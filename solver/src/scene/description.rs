@@ -836,6 +836,11 @@ impl Scene {
                         return Err(c.err(&format!("{f}.velocity.zone"), zone, "a matched inlet must name an outlet zone of this scene"));
                     }
                 }
+                ZoneVelocity::Throughput => {
+                    if z.kind != ZoneKind::Outlet {
+                        return Err(c.err(&format!("{f}.velocity.mode"), "throughput", "only an outlet measures the flux it absorbs"));
+                    }
+                }
                 ZoneVelocity::Extrapolated => {}
             }
             let center = match &z.surface {

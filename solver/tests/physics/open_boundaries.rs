@@ -198,7 +198,7 @@ fn an_outlet_takes_the_fluid_that_passes_beside_or_behind_its_buffer() {
 /// `tau = rho L U_inf / dp` = 0.112 s. With `walls` the channel is closed across by fixed
 /// walls 3 layers thick instead, 0.11 m apart, with laminar viscosity (its boundary layers,
 /// `sqrt(nu t)` < 1 mm, leave the column's analytic speed within a fraction of a per cent).
-fn column(background: f64, coupling: &str, walls: bool) -> Scene {
+fn column(background: f64, coupling: &str, walls: bool, outlet_velocity: &str) -> Scene {
     let (p_in, p_out) = (background + 1.0e4, background);
     let section = |name: &str, x: f64| {
         format!(
@@ -217,16 +217,18 @@ coupling = "{coupling}"
 [[open_boundaries]]
 name = "out"
 kind = "outlet"
-surface = {{ shape = "plane", point = [0.55, 0.045, 0.0], normal = [-1.0, 0.0, 0.0], half_width = 0.06 }}
+surface = {{ shape = "plane", point = [0.55, 0.05, 0.0], normal = [-1.0, 0.0, 0.0], half_width = {} }}
 pressure = {p_out}
 throttle_zeta = 4.0
 relaxation = 0.005
 coupling = "{coupling}"
+velocity = {{ mode = "{outlet_velocity}" }}
 [[fluid]]
 shapes = [{{ type = "box", lo = [0.05, 0.0, 0.0], hi = [0.55, {}, 0.0] }}]
 {}{}{}"#,
         header("column", 3.0, background, if walls { LAMINAR } else { ARTIFICIAL }),
         if walls { WALLED } else { PERIODIC },
+        if walls { 0.055 } else { 0.05 },
         if walls { 0.1 } else { 0.095 },
         section("near_in", 0.1),
         section("mid", 0.3),
@@ -301,14 +303,18 @@ fn a_pressure_difference_drives_the_analytic_column_flow_whatever_the_pressure_l
     let u_inf = (2.0 * dp / (zeta * rho)).sqrt();
     let tau = rho * length * u_inf / dp;
     let displacement = u_inf * tau * (0.2 / tau).cosh().ln();
-    // The same drive on a 20 kPa and on a 60 kPa background: the level must not matter.
-    for background in [2.0e4, 6.0e4] {
-        let r = run_column(&column(background, "gradient", false));
-        println!("background {background} Pa: {r:?}; analytic U_inf {u_inf:.3} m/s, displacement to 0.2 s {displacement:.4} m");
-        // Measured (2026-12-16, 20 and 60 kPa): steady speed +2.6 % and +0.2 %, displacement
-        // +3.9 % and +9.2 %; fluid 5 cm in front of the inlet 0.25 and 0.70 kPa above it, in
-        // front of the outlet 0.03 and 0.12 kPa (at most 7 % of the drive). Tolerances 6 %,
-        // 12 %, 10 % of the drive. The density coupling fails all three on 60 kPa (below).
+    // The same drive on a 20 kPa and on a 60 kPa background: the level must not matter. The
+    // valve's speed from the flux it absorbs (the 3D pump's) on both, and from the fluid in
+    // front of it (`extrapolated`) on the level where it is furthest off.
+    for (mode, background) in [("throughput", 2.0e4), ("throughput", 6.0e4), ("extrapolated", 2.0e4)] {
+        let r = run_column(&column(background, "gradient", false, mode));
+        println!("{mode}, background {background} Pa: {r:?}; analytic U_inf {u_inf:.3} m/s, displacement to 0.2 s {displacement:.4} m");
+        // Measured (2026-12-17, throughput on 20 and 60 kPa): steady speed +0.4 % and +1.5 %,
+        // displacement +2.0 % and +9.4 %; fluid 5 cm in front of the inlet 0.24 and 0.83 kPa
+        // above it, in front of the outlet 0.09 and 0.10 kPa above the valve. Extrapolated
+        // (2026-12-16, 20 and 60 kPa): +2.6 % and +0.2 %, displacement +3.9 % and +9.2 %, at
+        // most 0.70 kPa off. Tolerances 6 %, 12 %, 10 % of the drive. The density coupling
+        // fails all three on 60 kPa (below).
         assert!((r.speed - u_inf).abs() < 0.06 * u_inf, "steady speed {} vs {u_inf} (tolerance 6 %)", r.speed);
         assert!((r.displacement - displacement).abs() < 0.12 * displacement, "displacement {} vs {displacement} (tolerance 12 %)", r.displacement);
         assert!((r.p_near_in - r.p_zone_in).abs() < 0.1 * dp, "inlet jump: fluid {} vs zone {}", r.p_near_in, r.p_zone_in);
@@ -322,7 +328,7 @@ fn density_coupled_zones_hold_a_pressure_jump_on_a_high_background() {
     // a jump of about 5 kPa (half the drive) and the column starts 94 % short (measured
     // 2026-12-16: steady 1.32 m/s of 2.236, displacement 0.018 m of 0.281 m by 0.2 s, fluid in
     // front of the outlet 5.4 kPa above it).
-    let r = run_column(&column(6.0e4, "density", false));
+    let r = run_column(&column(6.0e4, "density", false, "extrapolated"));
     println!("density coupling, 60 kPa background: {r:?}");
     assert!(r.speed < 0.7 * 2.236, "the density coupling now carries the column flow ({} m/s): update PressureCoupling's docs", r.speed);
     assert!(r.p_near_out - r.p_zone_out > 0.2e4, "no outlet jump: fluid {} vs zone {}", r.p_near_out, r.p_zone_out);
@@ -336,14 +342,40 @@ fn walls_beside_the_zones_leave_the_column_flow_analytic() {
     // short (measured 2026-12-16). With it: 2.274 m/s (+1.7 %), the fluid 5 cm in front of the
     // inlet 0.28 kPa below it and in front of the outlet 0.24 kPa below the valve. Since the
     // zones also take the fluid pressed into the wall beside their buffers: 2.195 m/s
-    // (-1.8 %), 0.34 kPa above the inlet and 0.19 kPa below the valve. Tolerances as for the
-    // periodic column: 6 % and 10 % of the drive.
+    // (-1.8 %), 0.34 kPa above the inlet and 0.19 kPa below the valve. With the valve's speed
+    // from the flux it absorbs (as in the 3D pump): 2.214 m/s (-1.0 %), 0.27 kPa above the
+    // inlet and 0.37 kPa below the valve (2026-12-17). Tolerances as for the periodic column:
+    // 6 % and 10 % of the drive.
     let u_inf = (2.0 * 1.0e4 / (4.0 * 1000.0_f64)).sqrt();
-    let r = run_column(&column(6.0e4, "gradient", true));
+    let r = run_column(&column(6.0e4, "gradient", true, "throughput"));
     let height = 0.11 / 0.1; // run_column divides the flow by 0.1 m; the walls are 0.11 m apart
     let speed = r.speed / height;
     println!("walled column, 60 kPa background: {r:?}; speed {speed:.3} m/s against {u_inf:.3}");
     assert!((speed - u_inf).abs() < 0.06 * u_inf, "steady speed {speed} vs {u_inf} (tolerance 6 %)");
     assert!((r.p_near_in - r.p_zone_in).abs() < 1.0e3, "inlet jump: fluid {} vs zone {}", r.p_near_in, r.p_zone_in);
     assert!((r.p_near_out - r.p_zone_out).abs() < 1.0e3, "outlet jump: fluid {} vs zone {}", r.p_near_out, r.p_zone_out);
+}
+
+#[test]
+fn a_restart_may_change_a_zones_controls_but_not_its_geometry() {
+    // A test rig moves its valve from one settled operating point to the next: a checkpoint
+    // continues under another throttle, back pressure or velocity mode, but not with the
+    // zone's surface moved (its buffer particles sit on the old one).
+    let base = channel_text("velocity = { mode = \"fixed\", speed = 0.5 }", "pressure = 2e4\nthrottle_zeta = 4.0");
+    let parse = |text: &str| Scene::from_toml(text, "channel.toml", std::path::Path::new(".")).expect("scene");
+    let mut a = pumpsph_solver::scene::build(&parse(&base)).expect("build");
+    for _ in 0..5 {
+        a.step().expect("step");
+    }
+    let mut ckpt = Vec::new();
+    a.write_checkpoint(&mut ckpt).expect("checkpoint");
+    let path = std::path::Path::new("rig.ckpt");
+    let controls = base.replace("throttle_zeta = 4.0", "throttle_zeta = 9.0\nvelocity = { mode = \"throughput\" }\nrelaxation = 0.01").replace("pressure = 2e4", "pressure = 3e4");
+    let mut b = pumpsph_solver::scene::build(&parse(&controls)).expect("build");
+    b.read_checkpoint(&ckpt, path).expect("a restart with new zone controls");
+    assert_eq!(b.step_count(), 5);
+    b.step().expect("step after the restart");
+    let moved = base.replace("point = [0.55, 0.05, 0.0]", "point = [0.5, 0.05, 0.0]");
+    let e = pumpsph_solver::scene::build(&parse(&moved)).expect("build").read_checkpoint(&ckpt, path).expect_err("moved zone");
+    assert!(e.to_string().contains("different"), "{e}");
 }
