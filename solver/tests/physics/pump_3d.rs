@@ -106,6 +106,8 @@ fn bad_pump_values_name_the_field_and_range() {
     assert!(e.contains("pump3d.tongue_thickness"), "{e}");
     let e = load_edited("integral_time = 0.01", "integral_time = 0.0");
     assert!(e.contains("open_boundaries[0].integral_time") && e.contains("(0, 1000]"), "{e}");
+    let e = load_edited("velocity = { mode = \"matched\", zone = \"valve\" }", "velocity = { mode = \"throughput\" }");
+    assert!(e.contains("open_boundaries[0].velocity.mode") && e.contains("only an outlet"), "{e}");
     let e = load_edited("[pump3d]", "[pump3d_unused]");
     assert!(e.contains("pump3d_unused"), "{e}");
 }
@@ -119,7 +121,8 @@ fn coarse_3d_pump_turns_pushes_and_builds_head() {
     // speed: torque -460 to -630 N m, discharge flow 2.6e-3 rising to 1.2e-2 m3/s, p_d - p_s
     // 220-260 kPa (the start-up's pressure wave; it falls to 2 kPa by 5 ms, so the window
     // must not be moved later without a new look). The earlier 5 ms start with a 6-10 ms
-    // window took 1 550 steps.
+    // window took 1 550 steps. With the valve's speed from the flux it absorbs (session 16):
+    // -515 N m, 5.3e-3 m3/s and 207 kPa over the window.
     scene.bodies[imp].profile = Some(MotionProfile { rpm: vec![[0.0, 0.0], [0.002, 1450.0]], velocity: [0.0; 3] });
     let mut sim = scene.build_into::<D3>().expect("build");
     let id = sim.body_id("impeller").expect("body");
