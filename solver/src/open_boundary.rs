@@ -282,7 +282,8 @@ pub struct OpenBoundarySpec {
     /// `zeta rho0 u^2 / 2` with the outflow speed u. 0 = no valve.
     #[serde(default)]
     pub throttle_zeta: f64,
-    /// Time constant (s) of a first-order filter on the zone speed; 0 = none.
+    /// Time constant (s) of a first-order filter on the zone speed; 0 = none (with the
+    /// `throughput` velocity, whose raw speed comes in whole particles, 0 means 0.02 s).
     #[serde(default)]
     pub relaxation: f64,
     /// Pressure zones: how the pressure reaches the fluid, `gradient` (default) or `density`
