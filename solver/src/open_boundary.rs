@@ -516,14 +516,15 @@ impl<D: Dim> Simulation<D> {
             }
             _ => base,
         };
-        let speed = if matches!(spec.velocity, ZoneVelocity::Throughput) {
-            // The absorbed flux comes in whole particles: always filtered.
-            st.speed + (target - st.speed) * (dt / tau).min(1.0)
-        } else if spec.relaxation > 0.0 && (gradient || matches!(spec.velocity, ZoneVelocity::Extrapolated)) {
-            st.speed + (target - st.speed) * (dt / spec.relaxation).min(1.0)
-        } else {
-            target
+        // The filter's time constant, if the speed is filtered. The absorbed flux comes in whole
+        // particles: always filtered (`tau` is `relaxation`, or its default).
+        let filter = match spec.velocity {
+            ZoneVelocity::Throughput => Some(tau),
+            ZoneVelocity::Extrapolated if spec.relaxation > 0.0 => Some(spec.relaxation),
+            _ if spec.relaxation > 0.0 && gradient => Some(spec.relaxation),
+            _ => None,
         };
+        let speed = filter.map_or(target, |t| st.speed + (target - st.speed) * (dt / t).min(1.0));
         let valve = if spec.kind == ZoneKind::Outlet { 0.5 * spec.throttle_zeta * c.rho0 as f64 * speed * speed } else { 0.0 };
         let zone_pressure = spec.pressure.map(|p| p + valve);
         st.speed = speed;
