@@ -211,6 +211,9 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
 
 /// Run every variant of a study file and write `<out>/<name>.csv`, `.md` and the charts.
 /// `progress` hears about each run while it runs (about once a minute) and when it ends.
+/// The tables (`.csv`, `.md`, `_series.csv`) are rewritten after every run, so a study that is
+/// stopped part way (Ctrl-C, a killed job, a crash) keeps every run that finished; the charts
+/// are drawn once, at the end.
 pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)) -> Result<Vec<RunRecord>> {
     let spec = StudySpec::load(path)?;
     let scene_path = spec.base_dir.join(&spec.study.scene);
@@ -247,17 +250,27 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
         };
         progress(Progress::Done { index, total, record: &rec });
         records.push(rec);
+        write_tables(out, &spec, &records)?;
     }
-    std::fs::create_dir_all(out).map_err(|e| SolverError::io(out, e))?;
-    let stem = out.join(&spec.study.name);
-    write_file(&stem.with_extension("csv"), |w| write_csv(w, &spec, &records))?;
-    write_file(&stem.with_extension("md"), |w| write_markdown(w, &spec, &records))?;
-    if records.iter().any(|r| !r.series.is_empty()) {
-        write_file(&out.join(format!("{}_series.csv", spec.study.name)), |w| write_series_csv(w, &spec, &records))?;
+    if records.is_empty() {
+        write_tables(out, &spec, &records)?;
     }
     let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     Ok(records)
+}
+
+/// The study's tables over the runs so far: `<name>.csv`, `.md` and, when a run kept a time
+/// series, `<name>_series.csv`.
+fn write_tables(out: &Path, spec: &StudySpec, records: &[RunRecord]) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| SolverError::io(out, e))?;
+    let stem = out.join(&spec.study.name);
+    write_file(&stem.with_extension("csv"), |w| write_csv(w, spec, records))?;
+    write_file(&stem.with_extension("md"), |w| write_markdown(w, spec, records))?;
+    if records.iter().any(|r| !r.series.is_empty()) {
+        write_file(&out.join(format!("{}_series.csv", spec.study.name)), |w| write_series_csv(w, spec, records))?;
+    }
+    Ok(())
 }
 
 fn write_file(path: &PathBuf, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
@@ -354,5 +367,37 @@ mod tests {
         assert_eq!(t.eta_s(), Some(300.0));
         assert_eq!(Tick { sim_time: 0.0, ..t }.eta_s(), None);
         assert_eq!(Tick { sim_time: 2.5, ..t }.eta_s(), Some(0.0));
+    }
+
+    #[test]
+    fn a_study_stopped_part_way_keeps_the_runs_that_finished() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-partial-study-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/dambreak_2d.toml");
+        let coarse = r#"set = { "numerics.dp" = 0.01143, "domain.lattice_origin" = [0.005715, 0.005715, 0.0] }"#;
+        let study = format!(
+            "[study]\nname = \"partial\"\nscene = '{}'\ndescription = \"two short runs\"\nend_time = 0.01\n\
+             sample_every = 0.005\nmax_wall_s = 60\n[case]\nkind = \"dambreak2d\"\na = 0.05715\n\
+             [[axes]]\nname = \"run\"\nvalues = [{{ label = \"first\", {coarse} }}, {{ label = \"second\", {coarse} }}]\n",
+            scene.display()
+        );
+        let path = dir.join("partial.toml");
+        std::fs::write(&path, study).unwrap();
+        let out = dir.join("out");
+        // Stop the study as its second run ends, before that run is written.
+        let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_study(&path, &out, |p| {
+                if let Progress::Done { index: 2, .. } = p {
+                    panic!("study stopped by the test");
+                }
+            })
+        }));
+        assert!(stopped.is_err(), "the test's stop did not happen");
+        let csv = std::fs::read_to_string(out.join("partial.csv")).expect("the first run's table");
+        assert_eq!(csv.lines().count(), 2, "a header and the first run:\n{csv}");
+        assert!(csv.lines().nth(1).unwrap().contains("first"), "{csv}");
+        let md = std::fs::read_to_string(out.join("partial.md")).expect("the first run's markdown");
+        assert!(md.contains("| first |") && !md.contains("second"), "{md}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
