@@ -372,7 +372,7 @@ mod tests {
     #[test]
     fn a_study_stopped_part_way_keeps_the_runs_that_finished() {
         let dir = std::env::temp_dir().join(format!("pumpsph-partial-study-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::create_dir_all(&dir).expect("a temporary directory");
         let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/dambreak_2d.toml");
         let coarse = r#"set = { "numerics.dp" = 0.01143, "domain.lattice_origin" = [0.005715, 0.005715, 0.0] }"#;
         let study = format!(
@@ -382,7 +382,7 @@ mod tests {
             scene.display()
         );
         let path = dir.join("partial.toml");
-        std::fs::write(&path, study).unwrap();
+        std::fs::write(&path, study).expect("the study file");
         let out = dir.join("out");
         // Stop the study as its second run ends, before that run is written.
         let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -395,7 +395,7 @@ mod tests {
         assert!(stopped.is_err(), "the test's stop did not happen");
         let csv = std::fs::read_to_string(out.join("partial.csv")).expect("the first run's table");
         assert_eq!(csv.lines().count(), 2, "a header and the first run:\n{csv}");
-        assert!(csv.lines().nth(1).unwrap().contains("first"), "{csv}");
+        assert!(csv.lines().nth(1).is_some_and(|row| row.contains("first")), "{csv}");
         let md = std::fs::read_to_string(out.join("partial.md")).expect("the first run's markdown");
         assert!(md.contains("| first |") && !md.contains("second"), "{md}");
         std::fs::remove_dir_all(&dir).ok();
