@@ -34,7 +34,7 @@ noise, so pool several snapshots.
 import argparse
 import math
 
-from pump_scene import fail, load_scene, read_snapshot, shaft
+from pump_scene import fail, in_section_slab, load_scene, passage, read_snapshot, shaft
 
 G = 9.81  # the solver's G_HEAD (measure/pump.rs)
 
@@ -66,28 +66,19 @@ def main():
     if three_d and not p3:
         fail(f"{a.scene}: a 3D scene needs its [pump3d] table (the passage's walls)")
     if three_d:
-        r2, zh, b1, b2, reye = 0.5 * p3["d2"], -0.5 * p3["b2"], p3["b1"], p3["b2"], 0.5 * p3["d_eye"]
-        half_volute = 0.5 * p3["volute_width"]
+        r2, half_volute = 0.5 * p3["d2"], 0.5 * p3["volute_width"]
+        z_hub, width = passage(p3)
+        z_mid = z_hub + 0.5 * p3["b2"]
 
         def counted(r, z):
             if r >= r2:
-                return abs(z) <= half_volute
-            b = b1 if r < reye else b1 + (b2 - b1) * (r - reye) / (r2 - reye)
-            return zh < z < zh + b
+                return abs(z - z_mid) <= half_volute
+            return z_hub < z < z_hub + width(r)
     else:
         r2 = None
 
         def counted(r, z):
             return True
-
-    def in_reference(pos):
-        d = [pos[i] - suction["center"][i] for i in range(3)]
-        if suction["outline"]["shape"] == "ring":
-            return abs(math.hypot(d[0], d[1]) - suction["outline"]["radius"]) < 0.5 * dp
-        n = suction["normal"]
-        dn = sum(d[i] * n[i] for i in range(3))
-        lat = math.sqrt(max(sum(x * x for x in d) - dn * dn, 0.0))
-        return abs(dn) < 0.5 * dp and lat < suction["outline"]["radius"]
 
     nbins = int(a.rmax / a.bin)
     acc = {}  # key -> [count, p, p_total, p_rothalpy, c_u, c_r, r c_u]
@@ -100,13 +91,13 @@ def main():
                 continue
             pos, v, p = pts[3 * i:3 * i + 3], vel[3 * i:3 * i + 3], pr[i]
             c2 = v[0] ** 2 + v[1] ** 2 + v[2] ** 2
-            if in_reference(pos):
+            if in_section_slab(suction, pos, dp):
                 ref += p + 0.5 * rho0 * c2
                 nref += 1
             x, y, z = pos[0] - c[0], pos[1] - c[1], pos[2] - c[2]
             r = math.hypot(x, y)
             k = int(r / a.bin)
-            if r == 0.0 or k >= nbins or not counted(r, z):
+            if r == 0.0 or k >= nbins or not counted(r, pos[2]):
                 continue
             cr = (x * v[0] + y * v[1]) / r
             cu = (-y * v[0] + x * v[1]) / r

@@ -1,6 +1,7 @@
-"""Shared by scripts/pump_budget.py, pump_shells.py, pump_torque.py and pump_window.py: read a
-scene file and find its shaft body, read particle snapshots (failing with a message that names
-the file), and the mean and spread of a series."""
+"""Shared by scripts/pump_budget.py, pump_radial.py, pump_shells.py, pump_torque.py and
+pump_window.py: read a scene file and find its shaft body, read particle snapshots (failing with
+a message that names the file), the mean and spread of a series, the [pump3d] impeller's
+meridional passage, and whether a point lies in a section's slab."""
 
 import math
 import re
@@ -39,6 +40,33 @@ def shaft(scene, path, name):
     axis = body.get("axis", [0.0, 0.0, 1.0])
     n = sum(x * x for x in axis) ** 0.5
     return body.get("center", [0.0, 0.0, 0.0]), [x / n for x in axis]
+
+
+def passage(p3):
+    """The meridional passage of a [pump3d] impeller (solver/src/geometry/pump3d.rs):
+    (z of the hub shroud's wetted face, width(r)), the front shroud's face being at
+    z_hub + width(r): b1 inside the eye, then linear from b1 at the eye to b2 at d2/2."""
+    b1, b2, r_eye, r2 = p3["b1"], p3["b2"], 0.5 * p3["d_eye"], 0.5 * p3["d2"]
+
+    def width(r):
+        if r <= r_eye or r2 <= r_eye:
+            return b1
+        return b1 + (b2 - b1) * min((r - r_eye) / (r2 - r_eye), 1.0)
+
+    return p3.get("center", [0.0, 0.0, 0.0])[2] - 0.5 * b2, width
+
+
+def in_section_slab(section, pos, dp):
+    """Whether `pos` lies in the slab one spacing thick through a scene section: within half a
+    spacing of its plane and inside its disc, or, for a ring outline (the 2D eye), within half a
+    spacing of the ring's radius about its centre in the x-y plane."""
+    d = [pos[i] - section["center"][i] for i in range(3)]
+    if section["outline"]["shape"] == "ring":
+        return abs(math.hypot(d[0], d[1]) - section["outline"]["radius"]) < 0.5 * dp
+    n = section["normal"]
+    dn = sum(d[i] * n[i] for i in range(3))
+    lat = math.sqrt(max(sum(x * x for x in d) - dn * dn, 0.0))
+    return abs(dn) < 0.5 * dp and lat < section["outline"]["radius"]
 
 
 def read_snapshot(path, fields):

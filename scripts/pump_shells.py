@@ -30,7 +30,7 @@ give where the energy flux goes, which point means on one plane cannot.
 import argparse
 import math
 
-from pump_scene import fail, load_scene, read_snapshot, shaft
+from pump_scene import fail, in_section_slab, load_scene, read_snapshot, shaft
 
 G = 9.81  # the solver's G_HEAD (measure/pump.rs)
 
@@ -75,21 +75,13 @@ def main():
     cuts = {x: [0.0] * 7 for x in (a.volute or [])}  # section M, J, energy, static energy; delivered M, J, energy
     radii = a.radii or [round(r2 - 0.02, 4), round(r2 - 0.01, 4), round(r2, 4), round(r2 + 0.005, 4), round(r2 + 0.012, 4)]
 
-    def slab(sec, q):
-        d = [q[i] - sec["center"][i] for i in range(3)]
-        n = sec["normal"]
-        dn = sum(d[i] * n[i] for i in range(3))
-        lat = math.sqrt(max(sum(x * x for x in d) - dn * dn, 0.0))
-        return abs(dn) < 0.5 * dp and lat < sec["outline"]["radius"], sum(q_ * n_ for q_, n_ in zip(q, n))
-
     shells = {r: [0.0] * 6 for r in radii}  # M, M_out, M_in, J, energy flux, count
     ref_pt, ref_n, dis_m, dis_e = 0.0, 0, 0.0, 0.0
     snaps = [read_vtk(s) for s in a.snapshots]
     for fluid in snaps:
         for pos, v, p in fluid:
             pt = p + 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
-            inside, _ = slab(sections["suction"], pos)
-            if inside:
+            if in_section_slab(sections["suction"], pos, dp):
                 ref_pt += pt
                 ref_n += 1
     if ref_n == 0:
@@ -125,8 +117,7 @@ def main():
                             cut[1] += f * r * cu
                             cut[2] += f * pt
                             cut[3] += f * (p - ref_pt)
-            inside, _ = slab(sections["discharge"], pos)
-            if inside:
+            if in_section_slab(sections["discharge"], pos, dp):
                 un = sum(v[i] * sections["discharge"]["normal"][i] for i in range(3))
                 dis_m += mass * un / dp
                 dis_e += mass * un / dp * pt

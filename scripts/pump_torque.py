@@ -20,7 +20,7 @@ no disc friction). The table is the mean over the snapshots, in N m about the sh
 import argparse
 import math
 
-from pump_scene import fail, load_scene, read_snapshot, shaft
+from pump_scene import fail, load_scene, passage, read_snapshot, shaft
 
 
 def main():
@@ -39,14 +39,8 @@ def main():
     if [abs(round(x, 12)) for x in ax] != [0.0, 0.0, 1.0]:
         fail(f"{a.scene}: the shaft axis must be +-z for this script (is {ax})")
     body = [b.get("name") for b in scene.get("bodies", [])].index(a.shaft)
-    pc = p3.get("center", [0.0, 0.0, 0.0])
-    b1, b2, r_eye, r2 = p3["b1"], p3["b2"], 0.5 * p3["d_eye"], 0.5 * p3["d2"]
-    z_hub = pc[2] - 0.5 * b2
-
-    def width(r):
-        if r <= r_eye or r2 <= r_eye:
-            return b1
-        return b1 + (b2 - b1) * min((r - r_eye) / (r2 - r_eye), 1.0)
+    r_eye, r2 = 0.5 * p3["d_eye"], 0.5 * p3["d2"]
+    z_hub, width = passage(p3)
 
     parts = ("hub shroud", "front shroud", "blades")
     bins = [0.0, r_eye, 0.5 * (r_eye + r2), r2 - 2.0 * dp, r2 + dp]
