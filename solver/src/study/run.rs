@@ -252,9 +252,6 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
         records.push(rec);
         write_tables(out, &spec, &records)?;
     }
-    if records.is_empty() {
-        write_tables(out, &spec, &records)?;
-    }
     let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     Ok(records)
