@@ -59,3 +59,35 @@ pub fn rpm(v: f64) -> Vec<u8> {
 pub fn runtime() -> tokio::runtime::Runtime {
     tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().expect("runtime")
 }
+
+/// A lockstep controller's patience. A sample lost right after discovery (the peer's
+/// subscription not yet known where the sample was published) stalls lockstep: each side
+/// waits for the other. After [`Patience::WAIT`] without a state the controller re-sends its
+/// current command (a "step" request); [`Patience::TRIES`] re-sends in a row with no state
+/// between them fail the test. On a loaded machine a step can outlast `WAIT`; the spurious
+/// re-send only lets the plant take one period without waiting.
+#[derive(Debug, Default)]
+pub struct Patience {
+    in_a_row: u32,
+    total: u32,
+}
+
+impl Patience {
+    /// Wall time to wait for a state before re-sending.
+    pub const WAIT: std::time::Duration = std::time::Duration::from_secs(3);
+    /// Re-sends in a row, with no state between them, before the test fails.
+    pub const TRIES: u32 = 10;
+
+    /// No state came within [`Patience::WAIT`]: count a re-send, or panic when none is left.
+    pub fn lost(&mut self) {
+        assert!(self.in_a_row < Self::TRIES, "no state for {:?}, {} times in a row", Self::WAIT, Self::TRIES + 1);
+        self.in_a_row += 1;
+        self.total += 1;
+        eprintln!("no state for {:?}: re-sending the command ({} in a row, {} in all)", Self::WAIT, self.in_a_row, self.total);
+    }
+
+    /// A state came.
+    pub fn heard(&mut self) {
+        self.in_a_row = 0;
+    }
+}

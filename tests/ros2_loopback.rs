@@ -3,7 +3,7 @@
 //! measured speed and torque change. Waits for matching, never sleeps.
 
 use futures::StreamExt;
-use pumpsph_integration_tests::{lockstep_config, run_with, runtime};
+use pumpsph_integration_tests::{lockstep_config, run_with, runtime, Patience};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
 use pumpsph_msgs::std_msgs::Float64;
 use pumpsph_node::plant::StopReason;
@@ -43,22 +43,16 @@ fn rpm_ramp_over_ros2_changes_speed_and_torque() {
         let mut k = 1;
         publ.async_publish(Float64 { data: 20.0 }).await.expect("publish");
         let mut seen = Vec::new();
-        let mut resent = 0;
+        let mut patience = Patience::default();
         let mut stream = Box::pin(sub.async_stream());
         loop {
-            // A sample lost right after discovery would stall lockstep: after 3 s without a
-            // state, re-send the current command (a "step" request), at most 5 times.
-            let next = match tokio::time::timeout(std::time::Duration::from_secs(3), stream.next()).await {
-                Ok(n) => n,
-                Err(_) if resent < 5 => {
-                    resent += 1;
-                    eprintln!("no state for 3 s: re-sending the command ({resent})");
-                    publ.async_publish(Float64 { data: (20.0 * k as f64).min(120.0) }).await.expect("publish");
-                    continue;
-                }
-                Err(_) => panic!("no state for 3 s, 5 times"),
+            let Ok(next) = tokio::time::timeout(Patience::WAIT, stream.next()).await else {
+                patience.lost();
+                publ.async_publish(Float64 { data: (20.0 * k as f64).min(120.0) }).await.expect("publish");
+                continue;
             };
             let (st, _) = next.expect("stream").expect("decodes as PumpState");
+            patience.heard();
             let stopped = st.health == PumpState::HEALTH_STOPPED;
             seen.push(st);
             if stopped {

@@ -2,7 +2,7 @@
 //! to the plant state and drives an rpm ramp over the command key; measured speed and
 //! torque change. Keys and payloads follow zenoh-bridge-ros2dds conventions.
 
-use pumpsph_integration_tests::{lockstep_config, rpm, run_with, runtime};
+use pumpsph_integration_tests::{lockstep_config, rpm, run_with, runtime, Patience};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
 use pumpsph_node::config::ZenohConfig;
 use pumpsph_node::plant::StopReason;
@@ -23,13 +23,17 @@ fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
         let cmd = s.declare_publisher("pump/cmd/speed_rpm").await.expect("pub");
         wait_matching(&cmd).await.expect("node's command subscriber matched");
         let mut k = 1;
+        let mut patience = Patience::default();
         cmd.put(rpm(20.0)).await.expect("put");
         let mut seen = Vec::new();
         loop {
-            let sample = tokio::time::timeout(std::time::Duration::from_secs(60), states.recv_async())
-                .await
-                .expect("state within 60 s")
-                .expect("sample");
+            let Ok(sample) = tokio::time::timeout(Patience::WAIT, states.recv_async()).await else {
+                patience.lost();
+                cmd.put(rpm((20.0 * k as f64).min(120.0))).await.expect("put");
+                continue;
+            };
+            let sample = sample.expect("sample");
+            patience.heard();
             let st: PumpState = pumpsph_msgs::decode(&sample.payload().to_bytes()).expect("CDR PumpState");
             let stopped = st.health == PumpState::HEALTH_STOPPED;
             seen.push(st);
