@@ -4,7 +4,8 @@
 use pumpsph_msgs::{diagnostic_msgs, geometry_msgs, pumpsph_msgs as pm, rosgraph_msgs, sensor_msgs, std_msgs};
 use pumpsph_msgs::RosMessage;
 
-/// Delivery guarantee of a topic (mapped to DDS QoS; Zenoh is always reliable).
+/// Delivery guarantee of a topic: DDS QoS; on Zenoh, reliable topics block under congestion
+/// and best-effort ones may be dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reliability {
     /// Reliable, volatile, keep-last `depth` (matches rclpy's default subscriber).

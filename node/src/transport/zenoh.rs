@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use crate::config::ZenohConfig;
 use crate::error::{NodeError, Result};
 use crate::plant::Via;
-use crate::topics::{zenoh_key, Direction, Topic};
+use crate::topics::{zenoh_key, Direction, Reliability, Topic};
+use zenoh::qos::CongestionControl;
 use crate::transport::CommandSink;
 
 /// Build a zenoh config for `cfg` (peer mode).
@@ -55,8 +56,15 @@ impl ZenohTransport {
             let key = zenoh_key(&cfg.key_prefix, &t.name);
             match t.direction {
                 Direction::Out => {
+                    // Reliable topics block rather than drop under congestion (zenoh's
+                    // default for puts is to drop), as the DDS side's reliable QoS does.
+                    let congestion = match t.qos {
+                        Reliability::Reliable { .. } => CongestionControl::Block,
+                        Reliability::BestEffort => CongestionControl::Drop,
+                    };
                     let p = session
                         .declare_publisher(key.clone())
+                        .congestion_control(congestion)
                         .await
                         .map_err(|e| NodeError::Zenoh(format!("publisher {key}: {e}")))?;
                     publishers.insert(t.name.clone(), p);
