@@ -83,7 +83,7 @@ fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
     // harder, so this checks the impact time window and the order of magnitude only.
     let r = run_row("studies/yeh_petroff_methods.toml", "dp 0.02 & 5 delta+shift 1", Some(0.6));
     let r = if r.particles > 0 { r } else { panic!("no run") };
-    assert!(!matches!(r.outcome, Outcome::Failed { .. }), "{}", r.outcome.detail());
+    assert!(matches!(r.outcome, Outcome::Completed | Outcome::Degraded(_)), "{}: {}", r.outcome.class(), r.outcome.detail());
     let t_impact = r.metric("impact_time_s").expect("the water must reach the column");
     let peak = r.metric("force_peak_n").expect("peak");
     assert!((0.2..0.4).contains(&t_impact), "impact at {t_impact:.3} s");

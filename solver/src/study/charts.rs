@@ -16,6 +16,7 @@ fn color_of(class: &str) -> RGBColor {
     match class {
         "completed" => RGBColor(30, 130, 60),
         "degraded" => RGBColor(230, 150, 20),
+        "stopped" => RGBColor(110, 110, 130),
         _ => RGBColor(200, 30, 30),
     }
 }
@@ -187,7 +188,7 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
         let w = 260 + col as u32 * ax0.len().max(1) as u32;
         let root = SVGBackend::new(&path, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&path, e))?;
-        let title = format!("{}: outcome (green completed, orange degraded, red failed)", spec.study.name);
+        let title = format!("{}: outcome (green completed, orange degraded, red failed, grey stopped by the wall budget)", spec.study.name);
         root.draw(&Text::new(title, (10, 10), ("sans-serif", 16))).map_err(|e| err(&path, e))?;
         for (j, l) in ax1.iter().enumerate() {
             root.draw(&Text::new(l.clone(), (10, 70 + 40 * j as i32), ("sans-serif", 12))).map_err(|e| err(&path, e))?;
@@ -203,6 +204,7 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
                 .map_err(|e| err(&path, e))?;
             let txt = match &r.outcome {
                 super::run::Outcome::Failed { time, .. } => format!("failed t={time:.3}s"),
+                super::run::Outcome::Stopped { time, .. } => format!("stopped t={time:.3}s"),
                 o => o.class().to_string(),
             };
             root.draw(&Text::new(txt, (x + 4, y + 8), ("sans-serif", 11).into_font().color(&WHITE))).map_err(|e| err(&path, e))?;

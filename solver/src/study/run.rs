@@ -16,7 +16,7 @@ pub enum Outcome {
     Completed,
     /// Reached the end time but crossed a threshold (the reasons).
     Degraded(Vec<String>),
-    /// Stopped early: time (s), step, reason.
+    /// Stopped early by the method: time (s), step, reason.
     Failed {
         /// Simulated time of the failure (s).
         time: f64,
@@ -25,15 +25,26 @@ pub enum Outcome {
         /// Why.
         reason: String,
     },
+    /// Stopped early by the study's wall budget, not by the method: its measures cover the
+    /// simulated time reached, and the degradation checks did not run.
+    Stopped {
+        /// Simulated time reached (s).
+        time: f64,
+        /// Steps taken.
+        step: u64,
+        /// Why.
+        reason: String,
+    },
 }
 
 impl Outcome {
-    /// "completed", "degraded" or "failed".
+    /// "completed", "degraded", "failed" or "stopped".
     pub fn class(&self) -> &'static str {
         match self {
             Outcome::Completed => "completed",
             Outcome::Degraded(_) => "degraded",
             Outcome::Failed { .. } => "failed",
+            Outcome::Stopped { .. } => "stopped",
         }
     }
 
@@ -42,7 +53,9 @@ impl Outcome {
         match self {
             Outcome::Completed => String::new(),
             Outcome::Degraded(r) => r.join("; "),
-            Outcome::Failed { time, step, reason } => format!("t = {time:.4} s, step {step}: {reason}"),
+            Outcome::Failed { time, step, reason } | Outcome::Stopped { time, step, reason } => {
+                format!("t = {time:.4} s, step {step}: {reason}")
+            }
         }
     }
 }
@@ -183,7 +196,7 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
             tick(Tick { sim_time: sim.time(), end_time: end, steps: sim.step_count(), wall_s: wall });
         }
         if wall > spec.study.max_wall_s {
-            outcome = Some(Outcome::Failed {
+            outcome = Some(Outcome::Stopped {
                 time: sim.time(),
                 step: sim.step_count(),
                 reason: format!("wall budget of {} s exhausted", spec.study.max_wall_s),
@@ -366,20 +379,53 @@ mod tests {
         assert_eq!(Tick { sim_time: 2.5, ..t }.eta_s(), Some(0.0));
     }
 
-    #[test]
-    fn a_study_stopped_part_way_keeps_the_runs_that_finished() {
-        let dir = std::env::temp_dir().join(format!("pumpsph-partial-study-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("a temporary directory");
+    /// A study file for two coarse 2D dam-break runs of `end_time` s with `max_wall_s`.
+    fn dambreak_study(dir: &Path, name: &str, end_time: f64, max_wall_s: f64) -> PathBuf {
+        std::fs::create_dir_all(dir).expect("a temporary directory");
         let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/dambreak_2d.toml");
         let coarse = r#"set = { "numerics.dp" = 0.01143, "domain.lattice_origin" = [0.005715, 0.005715, 0.0] }"#;
         let study = format!(
-            "[study]\nname = \"partial\"\nscene = '{}'\ndescription = \"two short runs\"\nend_time = 0.01\n\
-             sample_every = 0.005\nmax_wall_s = 60\n[case]\nkind = \"dambreak2d\"\na = 0.05715\n\
+            "[study]\nname = \"{name}\"\nscene = '{}'\ndescription = \"two short runs\"\nend_time = {end_time:?}\n\
+             sample_every = 0.005\nmax_wall_s = {max_wall_s:?}\n[case]\nkind = \"dambreak2d\"\na = 0.05715\n\
              [[axes]]\nname = \"run\"\nvalues = [{{ label = \"first\", {coarse} }}, {{ label = \"second\", {coarse} }}]\n",
             scene.display()
         );
-        let path = dir.join("partial.toml");
+        let path = dir.join(format!("{name}.toml"));
         std::fs::write(&path, study).expect("the study file");
+        path
+    }
+
+    #[test]
+    fn a_run_cut_by_the_wall_budget_is_stopped_not_failed() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-budget-study-{}", std::process::id()));
+        // A budget of 1 ns ends each run after its first step.
+        let path = dambreak_study(&dir, "budget", 1.0, 1e-9);
+        let records = run_study(&path, &dir.join("out"), |_| {}).expect("the study");
+        for r in &records {
+            assert!(matches!(r.outcome, Outcome::Stopped { step: 1, .. }), "{:?}", r.outcome);
+            assert_eq!(r.outcome.class(), "stopped");
+            assert!(r.outcome.detail().contains("wall budget"), "{}", r.outcome.detail());
+        }
+        let csv = std::fs::read_to_string(dir.join("out/budget.csv")).expect("the table");
+        assert_eq!(csv.matches(",stopped,").count(), 2, "{csv}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn budgets_and_intervals_must_be_positive() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-bad-budget-{}", std::process::id()));
+        for (end, budget, field) in [(0.01, 0.0, "study.max_wall_s"), (0.01, -5.0, "study.max_wall_s"), (-1.0, 60.0, "study.end_time")] {
+            let path = dambreak_study(&dir, "bad", end, budget);
+            let e = StudySpec::load(&path).expect_err("a bad value").to_string();
+            assert!(e.contains(field) && e.contains("bad.toml") && e.contains("above 0"), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_study_stopped_part_way_keeps_the_runs_that_finished() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-partial-study-{}", std::process::id()));
+        let path = dambreak_study(&dir, "partial", 0.01, 60.0);
         let out = dir.join("out");
         // Stop the study as its second run ends, before that run is written.
         let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {

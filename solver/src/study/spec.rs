@@ -41,7 +41,7 @@ pub struct StudyMeta {
     #[serde(default)]
     pub end_time: Option<f64>,
     /// Wall-clock budget per run (s): a run still going after it is stopped and classified
-    /// failed ("too slow"); default 3600.
+    /// "stopped" (the budget, not the method, ended it); default 3600.
     #[serde(default = "default_budget")]
     pub max_wall_s: f64,
     /// Sampling interval of the case's time series (s, simulated); default 0.005.
@@ -142,6 +142,19 @@ impl StudySpec {
                 field: "axes.values".into(),
                 value: "[]".into(),
                 allowed: "every axis needs at least one value".into(),
+            });
+        }
+        let positive = [
+            ("study.max_wall_s", Some(s.study.max_wall_s)),
+            ("study.sample_every", Some(s.study.sample_every)),
+            ("study.end_time", s.study.end_time),
+        ];
+        if let Some((field, v)) = positive.iter().find_map(|(f, v)| v.filter(|x| !(x.is_finite() && *x > 0.0)).map(|x| (f, x))) {
+            return Err(SolverError::SceneValue {
+                file: path.display().to_string(),
+                field: (*field).into(),
+                value: v.to_string(),
+                allowed: "a finite number of seconds above 0".into(),
             });
         }
         if let Case::Pump { euler: Some(e), .. } = &s.case {
