@@ -58,15 +58,29 @@ def passage(p3):
 
 def in_section_slab(section, pos, dp):
     """Whether `pos` lies in the slab one spacing thick through a scene section: within half a
-    spacing of its plane and inside its disc, or, for a ring outline (the 2D eye), within half a
-    spacing of the ring's radius about its centre in the x-y plane."""
+    spacing of its plane and inside its disc or rectangle, or, for a ring outline (the 2D eye),
+    within half a spacing of the ring's radius about its centre in the x-y plane."""
     d = [pos[i] - section["center"][i] for i in range(3)]
     if section["outline"]["shape"] == "ring":
         return abs(math.hypot(d[0], d[1]) - section["outline"]["radius"]) < 0.5 * dp
     n = section["normal"]
     dn = sum(d[i] * n[i] for i in range(3))
+    if abs(dn) >= 0.5 * dp:
+        return False
+    o = section["outline"]
+    if o["shape"] == "rectangle":
+        # As measure/sections.rs: u in the plane (in 2D the in-plane normal's perpendicular),
+        # v = n x u; half_v counts only in 3D (a 2D section has z = 0 throughout).
+        two_d = all(abs(x[2]) < 1e-12 for x in (d, n))
+        u = [-n[1], n[0], 0.0] if two_d else o["u"]
+        lu = math.sqrt(sum(x * x for x in u))
+        u = [x / lu for x in u]
+        v = [n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]]
+        a = abs(sum(d[i] * u[i] for i in range(3)))
+        b = abs(sum(d[i] * v[i] for i in range(3)))
+        return a <= o["half_u"] and (two_d or b <= o.get("half_v", 0.0))
     lat = math.sqrt(max(sum(x * x for x in d) - dn * dn, 0.0))
-    return abs(dn) < 0.5 * dp and lat < section["outline"]["radius"]
+    return lat < o["radius"]
 
 
 def read_snapshot(path, fields):

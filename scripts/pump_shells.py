@@ -12,7 +12,13 @@ particles in cylindrical shells one spacing thick (inner radii `--radii`, m; axi
     outside the impeller equals the torque the blades give the throughflow;
   - the flux-weighted total head, sum m c_r (p_t - p_t,s) / dr / (M g), with
     p_t = p + rho0 |v|^2 / 2 and p_t,s the mean total pressure of the fluid in the suction
-    section's slab (one spacing thick at the scene's suction section);
+    section's slab (one spacing thick at the scene's suction section; for a ring section,
+    the 2D pump's eye, the fluid within half a spacing of its radius);
+  - the flux-weighted rothalpy head, the same sum of p + rho0 |w|^2 / 2 - rho0 u^2 / 2 - p_t,s
+    with w the velocity relative to the impeller turning at `--rpm` (default 1450) and
+    u = omega r. Inside the impeller, in a steady relative flow, this flux can only fall
+    outward (by what is dissipated between two shells), which the volume means of
+    scripts/pump_radial.py cannot show: they weight the jet and the wake alike;
 and the same flux-weighted total head through the discharge section's slab. With `--volute
 ANGLE ...` (degrees from the tongue, in the direction the spiral opens) it also cuts the
 volute of the scene's [pump3d] table by half-planes through the shaft axis, one spacing thick
@@ -23,7 +29,8 @@ lost along the spiral wall shows as a section head that falls with the angle; a 
 the impeller's discharge mixes into the volute shows as a section head below the delivered
 one from the first sections on. Particle
 pressures carry WCSPH's acoustic noise (hundreds of kPa), so use several snapshots: the
-sums are pooled over them. The point taps of scripts/pump_budget.py give time means; these
+sums are pooled over them. In a 2D scene the particles' mass is rho0 dp^2, so the mass, flow
+and angular momentum fluxes are per metre of depth; the heads are not affected. The point taps of scripts/pump_budget.py give time means; these
 give where the energy flux goes, which point means on one plane cannot.
 """
 
@@ -50,12 +57,15 @@ def main():
     ap.add_argument("--half-height", type=float, default=0.03, help="axial half-extent of the shells (m), default 0.03")
     ap.add_argument("--dp", type=float, help="particle spacing (m); default the scene's numerics.dp")
     ap.add_argument("--shaft", default="impeller")
+    ap.add_argument("--rpm", type=float, default=1450.0, help="impeller speed at the snapshots (rpm) for the rothalpy, default 1450")
     ap.add_argument("--volute", nargs="+", type=float, metavar="ANGLE", help="volute cross-sections, degrees from the tongue (needs [pump3d])")
     a = ap.parse_args()
     scene = load_scene(a.scene)
     dp = a.dp or scene["numerics"]["dp"]
     rho0 = scene.get("physics", {}).get("rho0", 1000.0)
-    mass = rho0 * dp ** 3
+    dim = scene["scene"].get("dimensions", 3)
+    mass = rho0 * dp ** dim
+    omega = a.rpm * 2.0 * math.pi / 60.0
     c, ax = shaft(scene, a.scene, a.shaft)
     if [abs(round(x, 12)) for x in ax] != [0.0, 0.0, 1.0]:
         fail(f"{a.scene}: the shaft axis must be +-z for this script (is {ax})")
@@ -64,7 +74,12 @@ def main():
         if need not in sections:
             fail(f"{a.scene}: no section named {need!r}")
     p3 = scene.get("pump3d", {})
-    r2 = 0.5 * p3.get("d2", 0.3)
+    # d2 from [pump3d], else from a 2D impeller body's shape
+    d2s = [sh["d2"] for b in scene.get("bodies", []) for sh in b.get("parts", []) if sh.get("kind") == "impeller2d"]
+    d2 = p3.get("d2") or (d2s[0] if d2s else None)
+    if d2 is None:
+        fail(f"{a.scene}: no impeller diameter ([pump3d] d2 or an impeller2d shape's d2)")
+    r2 = 0.5 * d2
     if a.volute:
         if not p3:
             fail(f"{a.scene}: --volute needs the scene's [pump3d] table (the spiral's geometry)")
@@ -75,7 +90,7 @@ def main():
     cuts = {x: [0.0] * 7 for x in (a.volute or [])}  # section M, J, energy, static energy; delivered M, J, energy
     radii = a.radii or [round(r2 - 0.02, 4), round(r2 - 0.01, 4), round(r2, 4), round(r2 + 0.005, 4), round(r2 + 0.012, 4)]
 
-    shells = {r: [0.0] * 6 for r in radii}  # M, M_out, M_in, J, energy flux, count
+    shells = {r: [0.0] * 7 for r in radii}  # M, M_out, M_in, J, energy flux, count, rothalpy flux
     ref_pt, ref_n, dis_m, dis_e = 0.0, 0, 0.0, 0.0
     snaps = [read_vtk(s) for s in a.snapshots]
     for fluid in snaps:
@@ -95,6 +110,9 @@ def main():
             if abs(z) < a.half_height and r > 0:
                 cr = (x * v[0] + y * v[1]) / r
                 cu = (-y * v[0] + x * v[1]) / r
+                u = omega * r
+                # p + rho0 (|w|^2 - u^2) / 2 with |w|^2 = |c|^2 - 2 u c_u + u^2
+                rothalpy = pt - rho0 * u * cu
                 for r0, s in shells.items():
                     if r0 <= r < r0 + dp:
                         f = mass * cr / dp
@@ -103,6 +121,7 @@ def main():
                         s[3] += f * r * cu
                         s[4] += f * pt
                         s[5] += 1
+                        s[6] += f * rothalpy
                 if cuts and r > r2:
                     phi = (math.atan2(y, x) - tongue) % (2.0 * math.pi)
                     for ang, cut in cuts.items():
@@ -124,14 +143,18 @@ def main():
     k = len(snaps)
     print(f"{k} snapshot(s), dp {dp} m; suction slab: {ref_n / k:.0f} particles per snapshot, mean total pressure {ref_pt / 1e3:.1f} kPa")
     print()
-    print("| shell r (mm) | particles | mass flux kg/s (out / in) | flow m3/h | angular momentum flux N m | flux-weighted r c_u m2/s | flux-weighted total head m |")
-    print("|---|---|---|---|---|---|---|")
+    per = "" if dim == 3 else " per m"
+    print(f"{a.rpm:g} rpm; {'3D' if dim == 3 else '2D: fluxes per metre of depth'}; d2/2 = {r2 * 1000:.1f} mm (the rothalpy means nothing outside it)")
+    print()
+    print(f"| shell r (mm) | particles | mass flux kg/s{per} (out / in) | flow m3/h{per} | angular momentum flux N m{per} | flux-weighted r c_u m2/s | flux-weighted total head m | flux-weighted rothalpy head m |")
+    print("|---|---|---|---|---|---|---|---|")
     for r0, s in shells.items():
-        m, mo, mi, j, e, n = (x / k for x in s)
+        m, mo, mi, j, e, n, ro = (x / k for x in s)
+        hd = lambda x: x / m / (rho0 * G) if m else float("nan")
         print(f"| {r0 * 1000:.1f}-{(r0 + dp) * 1000:.1f} | {n:.0f} | {m:.1f} ({mo:.1f} / {mi:.1f}) | {m / rho0 * 3600:.0f} | {j:.1f} | "
-              f"{j / m if m else float('nan'):.2f} | {e / m / (rho0 * G) if m else float('nan'):.1f} |")
+              f"{j / m if m else float('nan'):.2f} | {hd(e):.1f} | {hd(ro) if r0 + dp <= r2 else float('nan'):.1f} |")
     if dis_m:
-        print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {dis_e / dis_m / (rho0 * G):.1f} |")
+        print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {dis_e / dis_m / (rho0 * G):.1f} | - |")
     if cuts:
         head = lambda e, m: e / m / (rho0 * G) if m else float("nan")
         print()
