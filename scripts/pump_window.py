@@ -2,7 +2,7 @@
 """A pump run's performance over a time window, from its series CSV (Python 3.11+, stdlib only).
 
     python3 scripts/pump_window.py SCENE.toml SERIES.csv [SERIES.csv ...] --window T0 T1
-        [--suction NAME] [--discharge NAME] [--shaft NAME] [--catalogue Q H P ETA]
+        [--suction NAME] [--discharge NAME] [--shaft NAME] [--depth B] [--catalogue Q H P ETA]
 
 For runs of `examples/simulate` (or of the node) on a pump scene: for each series, the mean
 and standard deviation over the window's samples of the discharge and suction flange flows, the
@@ -14,7 +14,8 @@ fall per 0.1 s over the window (least-squares slope over the window's samples, r
 the mean count; negative when the loop fills) (a drain or a fill of the loop). Each sample's head and powers
 are computed first and then averaged, as the study's pump case does. The last rows give the
 errors against the catalogue point (default: pump.md's 143.03 m3/h, 33.865 m, 17.37 kW,
-75.35 %) as in the pump study.
+75.35 %) as in the pump study. A 2D scene's series are per metre of depth: its flows, torque
+and powers are multiplied by `--depth` (the node's `plant.depth_2d`), as the node does.
 """
 
 import argparse
@@ -55,17 +56,21 @@ def window_rows(path, t0, t1):
     return header, picked
 
 
-def section(scene, path, name):
+def section(scene, path, name, dim):
+    """A section's centre and area (m2; per metre of depth in 2D), as measure/sections.rs."""
     s = next((s for s in scene.get("sections", []) if s.get("name") == name), None)
     if s is None:
         fail(f"{path}: no [[sections]] named {name!r}")
     outline = s.get("outline", {})
-    if outline.get("shape") == "disc":
-        area = math.pi * outline["radius"] ** 2
-    elif outline.get("shape") == "rectangle":
-        area = outline["width"] * outline["height"]
+    shape = outline.get("shape")
+    if shape == "disc":
+        area = 2.0 * outline["radius"] if dim == 2 else math.pi * outline["radius"] ** 2
+    elif shape == "rectangle":
+        area = 2.0 * outline["half_u"] if dim == 2 else 4.0 * outline["half_u"] * outline.get("half_v", 0.0)
+    elif shape == "ring" and dim == 2:
+        area = 2.0 * math.pi * outline["radius"]
     else:
-        fail(f"{path}: section {name!r}: outline shape {outline.get('shape')!r} is not disc or rectangle")
+        fail(f"{path}: section {name!r}: outline shape {shape!r} is not disc, rectangle or (2D) ring")
     return s["center"], area
 
 
@@ -77,6 +82,9 @@ def main():
     ap.add_argument("--suction", default="suction")
     ap.add_argument("--discharge", default="discharge")
     ap.add_argument("--shaft", default="impeller")
+    ap.add_argument("--depth", type=float, default=0.019,
+                    help="2D only: depth (m) that the per-metre flows, torque and powers are multiplied by, "
+                    "as the node's plant.depth_2d; default 0.019 (b2, launch_configs/node_pump_2d.toml)")
     ap.add_argument("--catalogue", nargs=4, type=float, default=[143.03, 33.865, 17.37, 75.35], metavar=("Q_M3H", "H_M", "P_KW", "ETA_PCT"))
     a = ap.parse_args()
     t0, t1 = a.window
@@ -86,7 +94,11 @@ def main():
     rho0 = scene.get("physics", {}).get("rho0", 1000.0)
     g = scene.get("physics", {}).get("gravity", [0.0, 0.0, 0.0])
     gn = math.sqrt(sum(x * x for x in g))
-    (cs, area_s), (cd, area_d) = section(scene, a.scene, a.suction), section(scene, a.scene, a.discharge)
+    dim = scene.get("scene", {}).get("dimensions", 3)
+    if dim == 2 and not a.depth > 0.0:
+        fail(f"--depth must be > 0 (got {a.depth})")
+    depth = a.depth if dim == 2 else 1.0
+    (cs, area_s), (cd, area_d) = section(scene, a.scene, a.suction, dim), section(scene, a.scene, a.discharge, dim)
     # Elevation of the discharge above the suction flange, along -gravity.
     dz = -sum((cd[k] - cs[k]) * g[k] for k in range(3)) / gn if gn > 0 else 0.0
     rows = []
@@ -104,21 +116,21 @@ def main():
         nf = header.index("fluid_particles") if "fluid_particles" in header else None
         per = {k: [] for k in ["q", "qs", "h", "t", "ps", "ph", "eta"] + zones}
         for r in data:
-            q = r[qd]
+            q = r[qd] * depth
             omega = r[rpm] * math.pi / 30.0
             vd, vs = r[vdi], r[vsi]
             head = (r[pd] - r[ps]) / (rho0 * G_HEAD) + (vd * vd - vs * vs) / (2 * G_HEAD) + dz
             p_h = rho0 * G_HEAD * q * head
-            p_s = -r[tq] * omega
+            p_s = -r[tq] * depth * omega
             per["q"].append(q * 3600)
-            per["qs"].append((r[qs] if qs is not None else vs * area_s) * 3600)
+            per["qs"].append((r[qs] if qs is not None else vs * area_s) * depth * 3600)
             per["h"].append(head)
-            per["t"].append(r[tq])
+            per["t"].append(r[tq] * depth)
             per["ps"].append(p_s / 1e3)
             per["ph"].append(p_h / 1e3)
             per["eta"].append(100 * p_h / p_s if p_s > 0 else math.nan)
             for z in zones:
-                per[z].append(r[header.index(z)] * 3600)
+                per[z].append(r[header.index(z)] * depth * 3600)
         stats = {k: mean_sd(v) for k, v in per.items()}
         if nf is not None:
             ti = header.index("time_s")
@@ -135,7 +147,8 @@ def main():
     names = [("discharge flow m3/h", "q"), ("suction flow m3/h", "qs")]
     names += [(f"{z[5:-10]} zone flux m3/h", z) for z in rows[0][3]]
     names += [("head m", "h"), ("torque N m", "t"), ("shaft power kW", "ps"), ("hydraulic power kW", "ph"), ("efficiency %", "eta")]
-    print(f"window {t0}-{t1} s; rho0 {rho0} kg/m3, discharge {dz:+.3f} m above suction")
+    print(f"window {t0}-{t1} s; rho0 {rho0} kg/m3, discharge {dz:+.3f} m above suction"
+          + (f"; 2D: flows, torque and powers x depth {depth} m" if dim == 2 else ""))
     print("| quantity | " + " | ".join(p for p, *_ in rows) + " |")
     print("|---|" + "---|" * len(rows))
     print("| samples | " + " | ".join(str(n) for _, n, *_ in rows) + " |")
