@@ -91,7 +91,7 @@ def main():
                 continue
             pos, v, p = pts[3 * i:3 * i + 3], vel[3 * i:3 * i + 3], pr[i]
             c2 = v[0] ** 2 + v[1] ** 2 + v[2] ** 2
-            if in_section_slab(suction, pos, dp):
+            if in_section_slab(suction, pos, dp, 3 if three_d else 2):
                 ref += p + 0.5 * rho0 * c2
                 nref += 1
             x, y, z = pos[0] - c[0], pos[1] - c[1], pos[2] - c[2]

@@ -56,10 +56,11 @@ def passage(p3):
     return p3.get("center", [0.0, 0.0, 0.0])[2] - 0.5 * b2, width
 
 
-def in_section_slab(section, pos, dp):
-    """Whether `pos` lies in the slab one spacing thick through a scene section: within half a
-    spacing of its plane and inside its disc or rectangle, or, for a ring outline (the 2D eye),
-    within half a spacing of the ring's radius about its centre in the x-y plane."""
+def in_section_slab(section, pos, dp, dim):
+    """Whether `pos` lies in the slab one spacing thick through a scene section of a `dim`-D
+    scene: within half a spacing of its plane and inside its disc or rectangle, or, for a ring
+    outline (the 2D eye), within half a spacing of the ring's radius about its centre in the
+    x-y plane."""
     d = [pos[i] - section["center"][i] for i in range(3)]
     if section["outline"]["shape"] == "ring":
         return abs(math.hypot(d[0], d[1]) - section["outline"]["radius"]) < 0.5 * dp
@@ -70,8 +71,8 @@ def in_section_slab(section, pos, dp):
     o = section["outline"]
     if o["shape"] == "rectangle":
         # As measure/sections.rs: u in the plane (in 2D the in-plane normal's perpendicular),
-        # v = n x u; half_v counts only in 3D (a 2D section has z = 0 throughout).
-        two_d = all(abs(x[2]) < 1e-12 for x in (d, n))
+        # v = n x u; half_v counts only in 3D.
+        two_d = dim == 2
         u = [-n[1], n[0], 0.0] if two_d else o["u"]
         lu = math.sqrt(sum(x * x for x in u))
         u = [x / lu for x in u]

@@ -96,7 +96,7 @@ def main():
     for fluid in snaps:
         for pos, v, p in fluid:
             pt = p + 0.5 * rho0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
-            if in_section_slab(sections["suction"], pos, dp):
+            if in_section_slab(sections["suction"], pos, dp, dim):
                 ref_pt += pt
                 ref_n += 1
     if ref_n == 0:
@@ -136,13 +136,14 @@ def main():
                             cut[1] += f * r * cu
                             cut[2] += f * pt
                             cut[3] += f * (p - ref_pt)
-            if in_section_slab(sections["discharge"], pos, dp):
+            if in_section_slab(sections["discharge"], pos, dp, dim):
                 un = sum(v[i] * sections["discharge"]["normal"][i] for i in range(3))
                 dis_m += mass * un / dp
                 dis_e += mass * un / dp * pt
     k = len(snaps)
     print(f"{k} snapshot(s), dp {dp} m; suction slab: {ref_n / k:.0f} particles per snapshot, mean total pressure {ref_pt / 1e3:.1f} kPa")
     print()
+    head = lambda e, m: e / m / (rho0 * G) if m else float("nan")
     per = "" if dim == 3 else " per m"
     print(f"{a.rpm:g} rpm; {'3D' if dim == 3 else '2D: fluxes per metre of depth'}; d2/2 = {r2 * 1000:.1f} mm (the rothalpy means nothing outside it)")
     print()
@@ -150,13 +151,11 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     for r0, s in shells.items():
         m, mo, mi, j, e, n, ro = (x / k for x in s)
-        hd = lambda x: x / m / (rho0 * G) if m else float("nan")
         print(f"| {r0 * 1000:.1f}-{(r0 + dp) * 1000:.1f} | {n:.0f} | {m:.1f} ({mo:.1f} / {mi:.1f}) | {m / rho0 * 3600:.0f} | {j:.1f} | "
-              f"{j / m if m else float('nan'):.2f} | {hd(e):.1f} | {hd(ro) if r0 + dp <= r2 else float('nan'):.1f} |")
+              f"{j / m if m else float('nan'):.2f} | {head(e, m):.1f} | {head(ro, m) if r0 + dp <= r2 else float('nan'):.1f} |")
     if dis_m:
-        print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {dis_e / dis_m / (rho0 * G):.1f} | - |")
+        print(f"| discharge section | - | {dis_m / k:.1f} | {dis_m / k / rho0 * 3600:.0f} | - | - | {head(dis_e, dis_m):.1f} | - |")
     if cuts:
-        head = lambda e, m: e / m / (rho0 * G) if m else float("nan")
         print()
         print(f"Volute sections (delivered: through the {r2 * 1000:.1f}-{(r2 + dp) * 1000:.1f} mm shell between the tongue and the section)")
         print()
