@@ -4,11 +4,12 @@
 
 use std::collections::BTreeMap;
 
+use zenoh::qos::CongestionControl;
+
 use crate::config::ZenohConfig;
 use crate::error::{NodeError, Result};
 use crate::plant::Via;
 use crate::topics::{zenoh_key, Direction, Reliability, Topic};
-use zenoh::qos::CongestionControl;
 use crate::transport::CommandSink;
 
 /// Build a zenoh config for `cfg` (peer mode).
