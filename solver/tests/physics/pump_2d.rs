@@ -1,6 +1,6 @@
 //! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 6 mm, 400 then 800 rpm): the
 //! impeller turns the right way, water goes from suction to discharge, the fluid torque
-//! opposes the rotation, the head rises with speed, and
+//! opposes the rotation, the head rises with the square of speed, and
 //! the closed-loop inlet keeps the fluid mass constant.
 
 use crate::common;
@@ -68,9 +68,11 @@ fn coarse_pump_pumps() {
         assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
     }
     let ratio = w[1].dp / w[0].dp;
-    // The affinity law says 4; at 400 rpm the flow has had under two revolutions to settle
-    // after the start-up, so the measured ratio is far larger (16 on 2026-12-15): only the rise
-    // itself is asserted.
-    assert!(ratio > 2.0, "head must rise with speed: ratio 800/400 rpm = {ratio:.2}");
+    // The affinity law says 4 (pressure rise as the square of speed). Measured 2026-12-17 with
+    // the scene's shifting `ignore_boundaries`: 26.4 -> 114.8 kPa, ratio 4.35, although the
+    // 400 rpm flow has had under two revolutions to settle. With shifting `full` (the scene
+    // before session 19) the ratio was 16: that mode makes pressure without work. Tolerance:
+    // 2 to 6.
+    assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
 }
