@@ -72,8 +72,7 @@ fn coarse_pump_pumps() {
     // the scene's shifting `ignore_boundaries`: 26.4 -> 114.8 kPa, ratio 4.35, although the
     // 400 rpm flow has had under two revolutions to settle. With shifting `full` (the scene
     // before session 19) it is 17.4 and the test fails: that mode makes pressure without work
-    // (measured the same day). Tolerance:
-    // 2 to 6.
+    // (measured the same day). Tolerance: 2 to 6.
     assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
 }
