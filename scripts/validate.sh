@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the validation studies and their charts into docs/studies/ (long: not part of the
-# tests). Usage: scripts/validate.sh [quick|wet|pump|all|STUDY_NAME]
+# tests). Usage: scripts/validate.sh [quick|wet|pump|all|STUDY_NAME] [--resume]
 #   quick  laminar flows, 2D dam break, 2D stability map           (~15 min on 2 cores)
 #   pump   the 2D pump's H-Q points and resolution study           (~1 h on 2 cores)
 #   wet    the wet-bed dam breaks against Stoker                    (~45 min on 2 cores)
@@ -11,6 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-quick}
+# --resume continues studies stopped part way from their saved state (<out>/<name>.resume/).
+resume=()
+[ "${2:-}" = "--resume" ] && resume=(--resume)
 out=docs/studies
 # The commit (and whether the tree differs from it) that the binary is built from, taken
 # now: a long study can end after later commits.
@@ -21,15 +24,15 @@ case "$mode" in
   wet) studies="stoker_2d wet_dambreak_2d" ;;
   pump) studies="pump_2d_hq pump_2d_resolution" ;;
   all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d wet_dambreak_2d pump_2d_hq pump_2d_resolution yeh_petroff_methods" ;;
-  *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME]" >&2; exit 2; fi ;;
+  *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME] [--resume]" >&2; exit 2; fi ;;
 esac
 prov="$out/PROVENANCE.md"
 mkdir -p "$out"
 [ -f "$prov" ] || echo "# Provenance of the study outputs" > "$prov"
 for s in $studies; do
   echo "== $s"
-  ./target/release/examples/study "launch_configs/studies/$s.toml" --out "$out"
-  line="- \`$s\`: generated $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), commit $commit"
+  ./target/release/examples/study "launch_configs/studies/$s.toml" --out "$out" "${resume[@]}"
+  line="- \`$s\`: generated $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), commit $commit${resume:+ (resumed from saved state)}"
   grep -v "^- \`$s\`:" "$prov" > "$prov.tmp" || true
   echo "$line" >> "$prov.tmp"
   mv "$prov.tmp" "$prov"

@@ -1,18 +1,23 @@
 //! Run a study: a matrix of scene variants with cost, error and outcome per run.
 //!
 //! ```text
-//! cargo run --release -p pumpsph-solver --example study -- STUDY.toml [--out DIR]
+//! cargo run --release -p pumpsph-solver --example study -- STUDY.toml [--out DIR] [--resume]
 //! ```
-//! Writes `DIR/<name>.csv`, `.md` and SVG charts (default DIR: `out/studies`).
+//! Writes `DIR/<name>.csv`, `.md` and SVG charts (default DIR: `out/studies`). Each running
+//! variant's state is saved every `study.checkpoint_wall_s` (600 s) into `DIR/<name>.resume/`;
+//! `--resume` continues a study that was stopped part way from there, with the same binary.
 
 use std::path::PathBuf;
 
-use pumpsph_solver::study::Progress;
+use pumpsph_solver::study::{Progress, StudyOptions};
+
+const USAGE: &str = "usage: study STUDY.toml [--out DIR] [--resume]";
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let mut study = None;
     let mut out = PathBuf::from("out/studies");
+    let mut opts = StudyOptions::default();
     while let Some(a) = args.next() {
         match a.as_str() {
             "--out" => match args.next() {
@@ -22,19 +27,20 @@ fn main() {
                     std::process::exit(2);
                 }
             },
+            "--resume" => opts.resume = true,
             "-h" | "--help" => {
-                println!("usage: study STUDY.toml [--out DIR]");
+                println!("{USAGE}");
                 return;
             }
             s => study = Some(PathBuf::from(s)),
         }
     }
     let Some(study) = study else {
-        eprintln!("usage: study STUDY.toml [--out DIR]");
+        eprintln!("{USAGE}");
         std::process::exit(2);
     };
     let started = std::time::Instant::now();
-    let res = pumpsph_solver::study::run_study(&study, &out, |p| match p {
+    let res = pumpsph_solver::study::run_study(&study, &out, opts, |p| match p {
         Progress::Running { index, total, labels, tick } => {
             let eta = tick.eta_s().map_or("-".to_string(), |s| format!("{:.0} min", s / 60.0));
             eprintln!(

@@ -28,7 +28,8 @@ struct Meta {
     open: Vec<crate::open_boundary::OpenBoundaryState>,
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
+/// FNV-1a 64 of `bytes`.
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for b in bytes {
         h ^= *b as u64;

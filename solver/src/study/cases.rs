@@ -10,6 +10,8 @@ use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_
 use crate::analytic::yeh_petroff::YehPetroffSource;
 use crate::analytic::Stoker;
 use crate::measure::pump::{mean_sd, EulerGeometry, PumpReading};
+use super::resume::{Dec, Enc};
+use crate::error::Result;
 use crate::measure::Section;
 use crate::scene::{DynSimulation, Scene};
 
@@ -267,6 +269,78 @@ impl Evaluator {
             experiment,
             primary,
         }
+    }
+
+    /// The state that sampling has built up, for a study's resume file (the rest is derived
+    /// from the case and the scene by [`Evaluator::new`]).
+    pub(crate) fn save_state(&self, e: &mut Enc) {
+        e.u64(self.series.len() as u64);
+        for (t, v) in &self.series {
+            e.f64(*t);
+            v.iter().for_each(|x| e.f64(*x));
+        }
+        e.named(&self.extra);
+        e.f64s(&self.pending_times);
+        e.f64s(&self.probe_pressure);
+        e.u64(self.pump_window.len() as u64);
+        for r in &self.pump_window {
+            for x in [r.p_suction, r.p_discharge, r.v_suction, r.v_discharge, r.q_discharge, r.torque, r.omega, r.dz] {
+                e.f64(x);
+            }
+        }
+        e.u64(self.pump_zones.len() as u64);
+        for (name, samples) in &self.pump_zones {
+            e.str(name);
+            e.u64(samples.len() as u64);
+            for (a, b) in samples {
+                e.f64(*a);
+                e.f64(*b);
+            }
+        }
+    }
+
+    /// Restore what [`Evaluator::save_state`] wrote (into an evaluator made by `new` for the
+    /// same case and scene).
+    pub(crate) fn load_state(&mut self, d: &mut Dec<'_>) -> Result<()> {
+        let n = d.len(8 * (1 + SERIES_WIDTH))?;
+        self.series = (0..n)
+            .map(|_| {
+                let t = d.f64()?;
+                let mut v = [0.0; SERIES_WIDTH];
+                for x in &mut v {
+                    *x = d.f64()?;
+                }
+                Ok((t, v))
+            })
+            .collect::<Result<_>>()?;
+        self.extra = d.named()?;
+        self.pending_times = d.f64s()?;
+        self.probe_pressure = d.f64s()?;
+        let n = d.len(64)?;
+        self.pump_window = (0..n)
+            .map(|_| {
+                Ok(PumpReading {
+                    p_suction: d.f64()?,
+                    p_discharge: d.f64()?,
+                    v_suction: d.f64()?,
+                    v_discharge: d.f64()?,
+                    q_discharge: d.f64()?,
+                    torque: d.f64()?,
+                    omega: d.f64()?,
+                    dz: d.f64()?,
+                })
+            })
+            .collect::<Result<_>>()?;
+        let n = d.len(16)?;
+        self.pump_zones = (0..n)
+            .map(|_| {
+                let name = d.str()?;
+                let m = d.len(16)?;
+                let samples = (0..m).map(|_| Ok((d.f64()?, d.f64()?))).collect::<Result<_>>()?;
+                Ok((name, samples))
+            })
+            .collect::<Result<_>>()?;
+        Ok(())
     }
 
     /// What the case needs but the scene lacks (a named section or body), if anything.

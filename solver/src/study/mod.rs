@@ -8,9 +8,11 @@
 
 mod cases;
 mod charts;
+mod resume;
 mod run;
 mod spec;
 
 pub use cases::{Case, Evaluator};
-pub use run::{classify, run_study, run_variant, Outcome, Progress, RunRecord, Tick};
+pub use resume::{resume_dir, RunResume};
+pub use run::{classify, run_study, run_variant, run_variant_resumable, Outcome, Progress, RunRecord, StudyOptions, Tick};
 pub use spec::{apply_overrides, AxisSpec, AxisValue, ClassifySpec, StudySpec};

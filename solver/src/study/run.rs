@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::cases::Evaluator;
+use super::resume::{fingerprint, resume_dir, Counters, Enc, RunResume};
 use super::spec::{apply_overrides, ClassifySpec, StudySpec};
 use crate::error::{Result, SolverError};
 use crate::scene::{build, DynSimulation, Scene};
@@ -159,43 +160,76 @@ const TICK_EVERY_S: f64 = 60.0;
 /// Run one variant: build, step to the end (or failure, or the wall budget), evaluate.
 /// `tick` is called about every minute of wall time.
 pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Option<f64>, tick: &mut dyn FnMut(Tick)) -> Result<RunRecord> {
+    run_variant_resumable(spec, scene, labels, dp, None, tick)
+}
+
+/// [`run_variant`] that saves its state to `resume.state` every `resume.every_wall_s` of wall
+/// time and when the wall budget stops it, and, with `resume.restore`, continues from a state
+/// file found there (bit for bit: the solver checkpoint, the evaluator's samples and the
+/// counters). The wall time, particle-steps and budget then cover every session of the run.
+pub fn run_variant_resumable(
+    spec: &StudySpec,
+    scene: &Scene,
+    labels: Vec<String>,
+    dp: Option<f64>,
+    resume: Option<&RunResume>,
+    tick: &mut dyn FnMut(Tick),
+) -> Result<RunRecord> {
     let mut sim = build(scene)?;
-    let particles = sim.fluid_count() + sim.boundary_count();
     let mut eval = Evaluator::new(&spec.case, scene);
     if let Some(missing) = eval.missing_inputs(scene) {
         return Err(SolverError::InvalidArgument(format!("study case: {missing}")));
     }
+    let mut c = Counters { particles: (sim.fluid_count() + sim.boundary_count()) as u64, ..Counters::default() };
+    let saved = match resume.filter(|r| r.restore) {
+        Some(r) => r.load_state()?.map(|s| (r, s)),
+        None => None,
+    };
+    if let Some((r, saved)) = saved {
+        sim.read_checkpoint(&saved.checkpoint, &r.state)?;
+        eval.load_state(&mut r.decoder(&saved.eval))?;
+        c = saved.counters;
+    } else {
+        eval.sample(sim.as_ref());
+    }
+    let save = |sim: &dyn DynSimulation, eval: &Evaluator, c: &Counters| -> Result<()> {
+        let Some(r) = resume else { return Ok(()) };
+        let mut ev = Enc::default();
+        eval.save_state(&mut ev);
+        let mut ck = Vec::new();
+        sim.write_checkpoint(&mut ck).map_err(|e| SolverError::io(&r.state, e))?;
+        r.save_state(c, &ev.0, &ck)
+    };
     let end = spec.study.end_time.unwrap_or(scene.run.end_time);
-    let mut next_sample = 0.0;
     let t0 = Instant::now();
-    let mut p_steps = 0.0f64;
+    let wall0 = c.wall_s;
     let mut outcome = None;
-    let mut max_compression = 0.0f64;
-    let mut next_tick = TICK_EVERY_S;
-    eval.sample(sim.as_ref());
+    let mut next_tick = wall0 + TICK_EVERY_S;
+    let mut next_save = wall0 + resume.map_or(f64::INFINITY, |r| r.every_wall_s);
     while sim.time() < end {
         let t = sim.time();
         scene.apply_profiles_dyn(sim.as_mut(), t)?;
         let n = (sim.fluid_count() + sim.boundary_count()) as f64;
         match sim.step() {
-            Ok(_) => p_steps += n,
+            Ok(_) => c.p_steps += n,
             Err(SolverError::Blowup { time, step, kind }) => {
                 outcome = Some(Outcome::Failed { time, step, reason: kind.to_string() });
                 break;
             }
             Err(e) => return Err(e),
         }
-        if sim.time() >= next_sample {
-            next_sample += spec.study.sample_every;
+        if sim.time() >= c.next_sample {
+            c.next_sample += spec.study.sample_every;
             eval.sample(sim.as_ref());
-            max_compression = max_compression.max(sim.density_deviation_quantile(0.99));
+            c.max_compression = c.max_compression.max(sim.density_deviation_quantile(0.99));
         }
-        let wall = t0.elapsed().as_secs_f64();
-        if wall >= next_tick {
+        c.wall_s = wall0 + t0.elapsed().as_secs_f64();
+        if c.wall_s >= next_tick {
             next_tick += TICK_EVERY_S;
-            tick(Tick { sim_time: sim.time(), end_time: end, steps: sim.step_count(), wall_s: wall });
+            tick(Tick { sim_time: sim.time(), end_time: end, steps: sim.step_count(), wall_s: c.wall_s });
         }
-        if wall > spec.study.max_wall_s {
+        if c.wall_s > spec.study.max_wall_s {
+            save(sim.as_ref(), &eval, &c)?;
             outcome = Some(Outcome::Stopped {
                 time: sim.time(),
                 step: sim.step_count(),
@@ -203,18 +237,22 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
             });
             break;
         }
+        if c.wall_s >= next_save && sim.time() < end {
+            save(sim.as_ref(), &eval, &c)?;
+            next_save = c.wall_s + resume.map_or(f64::INFINITY, |r| r.every_wall_s);
+        }
     }
-    let wall_s = t0.elapsed().as_secs_f64();
+    c.wall_s = wall0 + t0.elapsed().as_secs_f64();
     let metrics = eval.finish(sim.as_ref());
-    let outcome = outcome.unwrap_or_else(|| classify(sim.as_ref(), &eval, &spec.classify, max_compression));
+    let outcome = outcome.unwrap_or_else(|| classify(sim.as_ref(), &eval, &spec.classify, c.max_compression));
     Ok(RunRecord {
         labels,
         dp: dp.or(Some(scene.numerics.dp)),
-        particles,
+        particles: c.particles as usize,
         steps: sim.step_count(),
         sim_time: sim.time(),
-        wall_s,
-        particle_steps_per_second: if wall_s > 0.0 { p_steps / wall_s } else { 0.0 },
+        wall_s: c.wall_s,
+        particle_steps_per_second: if c.wall_s > 0.0 { c.p_steps / c.wall_s } else { 0.0 },
         metrics,
         outcome,
         series: eval.series().to_vec(),
@@ -222,17 +260,40 @@ pub fn run_variant(spec: &StudySpec, scene: &Scene, labels: Vec<String>, dp: Opt
     })
 }
 
+/// How [`run_study`] treats the state of an earlier, unfinished run of the same study.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StudyOptions {
+    /// Continue from `<out>/<name>.resume/` (see [`resume_dir`]): finished variants are read
+    /// back, an unfinished one continues from its last saved state, the rest run. Without it
+    /// the study refuses to start while that directory exists, so that hours of saved work are
+    /// not overwritten by mistake.
+    pub resume: bool,
+}
+
 /// Run every variant of a study file and write `<out>/<name>.csv`, `.md` and the charts.
 /// `progress` hears about each run while it runs (about once a minute) and when it ends.
 /// The tables (`.csv`, `.md`, `_series.csv`) are rewritten after every run, so a study that is
 /// stopped part way (Ctrl-C, a killed job, a crash) keeps every run that finished; the charts
-/// are drawn once, at the end.
-pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)) -> Result<Vec<RunRecord>> {
+/// are drawn once, at the end. Each run's state is saved every `study.checkpoint_wall_s` into
+/// `<out>/<name>.resume/`, so such a study continues with [`StudyOptions::resume`]; the
+/// directory is removed once every variant has finished (a run stopped by the wall budget
+/// keeps its state, so a larger budget can continue it).
+pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl FnMut(Progress<'_>)) -> Result<Vec<RunRecord>> {
     let spec = StudySpec::load(path)?;
     let scene_path = spec.base_dir.join(&spec.study.scene);
     let text = std::fs::read_to_string(&scene_path).map_err(|e| SolverError::io(&scene_path, e))?;
     let base: toml::Table = toml::from_str(&text)
         .map_err(|e| SolverError::SceneSyntax { file: scene_path.display().to_string(), message: e.to_string() })?;
+    let dir = resume_dir(out, &spec);
+    if !opts.resume && dir.exists() {
+        return Err(SolverError::InvalidArgument(format!(
+            "{} holds the saved state of an unfinished run of study `{}`: resume it (study --resume), or remove the \
+             directory to start the study afresh",
+            dir.display(),
+            spec.study.name
+        )));
+    }
+    let build_id = build_id();
     let variants = spec.variants();
     let total = variants.len();
     let mut records = Vec::new();
@@ -242,24 +303,37 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
         apply_overrides(&mut table, &set, &file)?;
         let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
         let index = i + 1;
-        let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &labels, tick });
-        let rec = match run_variant(&spec, &scene, labels.clone(), dp, &mut tick) {
-            Ok(r) => r,
-            // A variant that cannot even be built (e.g. a gap narrower than the lattice) is a
-            // failure of that setting, not of the study.
-            Err(e) => RunRecord {
-                labels,
-                dp,
-                particles: 0,
-                steps: 0,
-                sim_time: 0.0,
-                wall_s: 0.0,
-                particle_steps_per_second: 0.0,
-                metrics: Vec::new(),
-                outcome: Outcome::Failed { time: 0.0, step: 0, reason: e.to_string() },
-                series: Vec::new(),
-                series_columns: &[],
-            },
+        let resume = RunResume::new(&dir, index, fingerprint(&spec, &table) ^ build_id, spec.study.checkpoint_wall_s, opts.resume);
+        let finished = if opts.resume { resume.load_done(Evaluator::new(&spec.case, &scene).series_columns())? } else { None };
+        let rec = match finished {
+            Some(r) => r,
+            None => {
+                let mut tick = |tick: Tick| progress(Progress::Running { index, total, labels: &labels, tick });
+                let rec = match run_variant_resumable(&spec, &scene, labels.clone(), dp, Some(&resume), &mut tick) {
+                    Ok(r) => r,
+                    // A state file that cannot be continued stops the study: the user asked to resume.
+                    Err(e @ SolverError::Checkpoint { .. }) => return Err(e),
+                    // A variant that cannot even be built (e.g. a gap narrower than the lattice) is a
+                    // failure of that setting, not of the study.
+                    Err(e) => RunRecord {
+                        labels,
+                        dp,
+                        particles: 0,
+                        steps: 0,
+                        sim_time: 0.0,
+                        wall_s: 0.0,
+                        particle_steps_per_second: 0.0,
+                        metrics: Vec::new(),
+                        outcome: Outcome::Failed { time: 0.0, step: 0, reason: e.to_string() },
+                        series: Vec::new(),
+                        series_columns: &[],
+                    },
+                };
+                if !matches!(rec.outcome, Outcome::Stopped { .. }) {
+                    resume.save_done(&rec)?;
+                }
+                rec
+            }
         };
         progress(Progress::Done { index, total, record: &rec });
         records.push(rec);
@@ -267,7 +341,24 @@ pub fn run_study(path: &Path, out: &Path, mut progress: impl FnMut(Progress<'_>)
     }
     let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
+    if !records.iter().any(|r| matches!(r.outcome, Outcome::Stopped { .. })) {
+        remove_dir(&dir)?;
+    }
     Ok(records)
+}
+
+fn remove_dir(dir: &Path) -> Result<()> {
+    match std::fs::remove_dir_all(dir) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(SolverError::io(dir, e)),
+    }
+}
+
+/// A fingerprint of the running executable, so that a study is resumed only by the build that
+/// saved its state (another build need not continue it bit for bit). 0 if it cannot be read.
+fn build_id() -> u64 {
+    std::env::current_exe().and_then(std::fs::read).map_or(0, |b| crate::io::checkpoint::fnv1a(&b))
 }
 
 /// The study's tables over the runs so far: `<name>.csv`, `.md` and, when a run kept a time
@@ -400,7 +491,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pumpsph-budget-study-{}", std::process::id()));
         // A budget of 1 ns ends each run after its first step.
         let path = dambreak_study(&dir, "budget", 1.0, 1e-9);
-        let records = run_study(&path, &dir.join("out"), |_| {}).expect("the study");
+        let records = run_study(&path, &dir.join("out"), StudyOptions::default(), |_| {}).expect("the study");
         for r in &records {
             assert!(matches!(r.outcome, Outcome::Stopped { step: 1, .. }), "{:?}", r.outcome);
             assert_eq!(r.outcome.class(), "stopped");
@@ -408,6 +499,88 @@ mod tests {
         }
         let csv = std::fs::read_to_string(dir.join("out/budget.csv")).expect("the table");
         assert_eq!(csv.matches(",stopped,").count(), 2, "{csv}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_resumed_study_continues_bit_for_bit() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-resume-study-{}", std::process::id()));
+        let path = dambreak_study(&dir, "resume", 0.05, 60.0);
+        let reference = run_study(&path, &dir.join("ref"), StudyOptions::default(), |_| {}).expect("the uninterrupted study");
+        let spec = StudySpec::load(&path).expect("the study file");
+        assert!(!resume_dir(&dir.join("ref"), &spec).exists(), "a finished study keeps no resume state");
+
+        // A budget of 1 ns stops each run after its first step and saves its state there.
+        let out = dir.join("out");
+        dambreak_study(&dir, "resume", 0.05, 1e-9);
+        let stopped = run_study(&path, &out, StudyOptions::default(), |_| {}).expect("the stopped study");
+        assert!(stopped.iter().all(|r| matches!(r.outcome, Outcome::Stopped { step: 1, .. })));
+        let saved = resume_dir(&out, &spec);
+        assert!(saved.join("run_1.state").exists() && saved.join("run_2.state").exists());
+
+        // Without --resume the saved state is not overwritten.
+        dambreak_study(&dir, "resume", 0.05, 60.0);
+        let e = run_study(&path, &out, StudyOptions::default(), |_| {}).expect_err("a refusal").to_string();
+        assert!(e.contains("--resume") && e.contains("resume.resume"), "{e}");
+
+        // A changed study is not continued from another's state.
+        let text = std::fs::read_to_string(&path).expect("the study file");
+        std::fs::write(&path, text.replace("sample_every = 0.005", "sample_every = 0.01")).expect("the changed study");
+        let e = run_study(&path, &out, StudyOptions { resume: true }, |_| {}).expect_err("a mismatch").to_string();
+        assert!(e.contains("run_1.state") && e.contains("different run"), "{e}");
+        std::fs::write(&path, &text).expect("the study file");
+
+        // Resumed with the full budget, each run continues from its first step to the same end.
+        let resumed = run_study(&path, &out, StudyOptions { resume: true }, |_| {}).expect("the resumed study");
+        assert_eq!(resumed.len(), reference.len());
+        for (a, b) in reference.iter().zip(&resumed) {
+            assert_eq!(a.outcome.class(), b.outcome.class());
+            assert_eq!((a.steps, a.sim_time, a.particles), (b.steps, b.sim_time, b.particles));
+            assert!(a.series.len() > 5, "{} samples", a.series.len());
+            // Bit for bit (the series holds NaN where the experiment has no data).
+            let bits = |r: &RunRecord| -> Vec<u64> { r.series.iter().flat_map(|(t, v)| std::iter::once(t).chain(v)).map(|x| x.to_bits()).collect() };
+            assert_eq!(bits(a), bits(b), "the sampled series");
+            let m = |r: &RunRecord| -> Vec<(String, u64)> { r.metrics.iter().map(|(n, v)| (n.clone(), v.to_bits())).collect() };
+            assert_eq!(m(a), m(b), "the error measures");
+        }
+        assert!(!saved.exists(), "the finished study removed its resume state");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_finished_run_reads_back_from_its_resume_file() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-resume-done-{}", std::process::id()));
+        let r = RunResume::new(&dir, 3, 0xfeed, 600.0, true);
+        let rec = RunRecord {
+            labels: vec!["dp 0.01".into(), "AV".into()],
+            dp: None,
+            particles: 1234,
+            steps: 56,
+            sim_time: 0.25,
+            wall_s: 7.5,
+            particle_steps_per_second: 9.25e3,
+            metrics: vec![("force_n".into(), 0.5), ("velocity_n".into(), f64::NAN)],
+            outcome: Outcome::Degraded(vec!["density noise 2 %".into()]),
+            series: vec![(0.0, [1.0, f64::NAN, 3.0, 0.0, 0.0, 0.0]), (0.005, [4.0, 5.0, -6.0, 0.0, 0.0, 0.0])],
+            series_columns: &["force_x_n", "probe_u_m_s", "experiment_force_x_n"],
+        };
+        r.save_done(&rec).expect("written");
+        let back = r.load_done(rec.series_columns).expect("read").expect("present");
+        assert_eq!((&back.labels, back.dp, back.particles, back.steps), (&rec.labels, None, 1234, 56));
+        assert_eq!((back.sim_time, back.wall_s, back.particle_steps_per_second), (0.25, 7.5, 9.25e3));
+        assert_eq!(back.outcome, rec.outcome);
+        assert_eq!(back.metrics[0], rec.metrics[0]);
+        assert!(back.metrics[1].1.is_nan() && back.series[0].1[1].is_nan());
+        assert_eq!(back.series[1], rec.series[1]);
+        // Another run's fingerprint, or a damaged file, is an error naming the file.
+        let other = RunResume::new(&dir, 3, 0xbeef, 600.0, true);
+        let e = other.load_done(&[]).expect_err("a mismatch").to_string();
+        assert!(e.contains("run_3.done") && e.contains("different run"), "{e}");
+        let mut bytes = std::fs::read(&r.done).expect("the file");
+        bytes[40] ^= 1;
+        std::fs::write(&r.done, bytes).expect("damaged");
+        let e = r.load_done(&[]).expect_err("corrupt").to_string();
+        assert!(e.contains("checksum"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
@@ -429,7 +602,7 @@ mod tests {
         let out = dir.join("out");
         // Stop the study as its second run ends, before that run is written.
         let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_study(&path, &out, |p| {
+            run_study(&path, &out, StudyOptions::default(), |p| {
                 if let Progress::Done { index: 2, .. } = p {
                     panic!("study stopped by the test");
                 }

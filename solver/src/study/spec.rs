@@ -47,6 +47,10 @@ pub struct StudyMeta {
     /// Sampling interval of the case's time series (s, simulated); default 0.005.
     #[serde(default = "default_sample")]
     pub sample_every: f64,
+    /// Wall seconds between two saves of a running variant's state, from which `study
+    /// --resume` continues a study that was stopped part way; default 600.
+    #[serde(default = "default_checkpoint_wall")]
+    pub checkpoint_wall_s: f64,
 }
 
 fn default_budget() -> f64 {
@@ -54,6 +58,9 @@ fn default_budget() -> f64 {
 }
 fn default_sample() -> f64 {
     0.005
+}
+fn default_checkpoint_wall() -> f64 {
+    600.0
 }
 
 /// One axis of the matrix.
@@ -147,6 +154,7 @@ impl StudySpec {
         let positive = [
             ("study.max_wall_s", Some(s.study.max_wall_s)),
             ("study.sample_every", Some(s.study.sample_every)),
+            ("study.checkpoint_wall_s", Some(s.study.checkpoint_wall_s)),
             ("study.end_time", s.study.end_time),
         ];
         if let Some((field, v)) = positive.iter().find_map(|(f, v)| v.filter(|x| !(x.is_finite() && *x > 0.0)).map(|x| (f, x))) {

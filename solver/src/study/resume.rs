@@ -1,0 +1,350 @@
+//! Resuming a study: the state of an unfinished run and the records of finished ones, kept in
+//! `<out>/<name>.resume/` so that a study stopped part way (a killed job, a reboot, the end of
+//! a shift) continues where it was with `study --resume` instead of starting again.
+//!
+//! Per run `i` (1-based, in the study's order):
+//! - `run_<i>.state`: written every `study.checkpoint_wall_s` of wall time while the run goes
+//!   and when the wall budget stops it: the solver checkpoint, the evaluator's samples and the
+//!   run's counters (particle-steps, wall seconds, largest compression, next sample time);
+//! - `run_<i>.done`: the run's record, written when it ends (completed, degraded or failed).
+//!
+//! Both start with a fingerprint of what the run computes (its resolved scene table, the case,
+//! the classification thresholds, end time and sampling, the solver version), so a changed
+//! study is not resumed from another's state; both end with an FNV-1a checksum. The directory
+//! is removed when the whole study has finished. Floats are stored as their bits, so a resumed
+//! run continues bit for bit.
+
+use std::path::{Path, PathBuf};
+
+use super::run::{Outcome, RunRecord};
+use super::spec::StudySpec;
+use crate::error::{Result, SolverError};
+use crate::io::checkpoint::fnv1a;
+
+const MAGIC: &[u8; 13] = b"PUMPSPH-STUDY";
+const VERSION: u32 = 1;
+const KIND_STATE: u8 = 1;
+const KIND_DONE: u8 = 2;
+
+/// Little-endian encoder.
+#[derive(Default)]
+pub(crate) struct Enc(pub(crate) Vec<u8>);
+
+impl Enc {
+    pub(crate) fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    pub(crate) fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
+        self.u64(b.len() as u64);
+        self.0.extend_from_slice(b);
+    }
+    pub(crate) fn str(&mut self, s: &str) {
+        self.bytes(s.as_bytes());
+    }
+    pub(crate) fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.f64(*x);
+        }
+    }
+    pub(crate) fn named(&mut self, v: &[(String, f64)]) {
+        self.u64(v.len() as u64);
+        for (n, x) in v {
+            self.str(n);
+            self.f64(*x);
+        }
+    }
+}
+
+/// Decoder over a file's bytes; errors name the file.
+pub(crate) struct Dec<'a> {
+    bytes: &'a [u8],
+    at: usize,
+    path: &'a Path,
+}
+
+impl<'a> Dec<'a> {
+    pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
+        SolverError::Checkpoint { path: self.path.to_path_buf(), reason: reason.into() }
+    }
+    fn take(&mut self, n: usize) -> Result<&'a [u8]> {
+        if self.bytes.len() - self.at < n {
+            return Err(self.err(format!("truncated at byte {}", self.at)));
+        }
+        let s = &self.bytes[self.at..self.at + n];
+        self.at += n;
+        Ok(s)
+    }
+    pub(crate) fn u64(&mut self) -> Result<u64> {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(self.take(8)?);
+        Ok(u64::from_le_bytes(a))
+    }
+    pub(crate) fn f64(&mut self) -> Result<f64> {
+        self.u64().map(f64::from_bits)
+    }
+    /// A length that must fit in what is left of the file at `min_size` bytes per element.
+    pub(crate) fn len(&mut self, min_size: usize) -> Result<usize> {
+        let n = self.u64()?;
+        if n.saturating_mul(min_size.max(1) as u64) > (self.bytes.len() - self.at) as u64 {
+            return Err(self.err(format!("a length of {n} at byte {} overruns the file", self.at)));
+        }
+        Ok(n as usize)
+    }
+    pub(crate) fn bytes(&mut self) -> Result<&'a [u8]> {
+        let n = self.len(1)?;
+        self.take(n)
+    }
+    pub(crate) fn str(&mut self) -> Result<String> {
+        let b = self.bytes()?;
+        String::from_utf8(b.to_vec()).map_err(|_| self.err("a text field is not UTF-8"))
+    }
+    pub(crate) fn f64s(&mut self) -> Result<Vec<f64>> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+    pub(crate) fn named(&mut self) -> Result<Vec<(String, f64)>> {
+        let n = self.len(16)?;
+        (0..n).map(|_| Ok((self.str()?, self.f64()?))).collect()
+    }
+}
+
+/// The counters of a run in progress, besides the solver and the evaluator.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Counters {
+    /// Particles at the start.
+    pub particles: u64,
+    /// Particle-steps so far.
+    pub p_steps: f64,
+    /// Wall seconds of the time loop so far, over every session.
+    pub wall_s: f64,
+    /// Largest 99th-percentile compression seen at the samples.
+    pub max_compression: f64,
+    /// Simulated time of the next sample (s).
+    pub next_sample: f64,
+}
+
+/// A run in progress as its state file holds it.
+pub(crate) struct SavedRun {
+    pub counters: Counters,
+    /// The evaluator's state ([`super::cases::Evaluator::save_state`]).
+    pub eval: Vec<u8>,
+    /// The solver checkpoint.
+    pub checkpoint: Vec<u8>,
+}
+
+/// Where one run of a study keeps its resume files.
+#[derive(Clone, Debug)]
+pub struct RunResume {
+    /// `run_<i>.state`.
+    pub state: PathBuf,
+    /// `run_<i>.done`.
+    pub done: PathBuf,
+    /// What the run computes (see the module documentation).
+    pub fingerprint: u64,
+    /// Wall seconds between two state files.
+    pub every_wall_s: f64,
+    /// Continue from the files found (`--resume`); otherwise they are ignored and replaced.
+    pub restore: bool,
+}
+
+/// The resume directory of a study written to `out`.
+pub fn resume_dir(out: &Path, spec: &StudySpec) -> PathBuf {
+    out.join(format!("{}.resume", spec.study.name))
+}
+
+/// The fingerprint of one run: its resolved scene table and what the study measures.
+pub(crate) fn fingerprint(spec: &StudySpec, scene_table: &toml::Table) -> u64 {
+    let mut text = toml::to_string(scene_table).unwrap_or_default();
+    let what = (&spec.case, &spec.classify, spec.study.end_time, spec.study.sample_every);
+    text.push_str(&serde_json::to_string(&what).unwrap_or_default());
+    text.push_str(crate::VERSION);
+    fnv1a(text.as_bytes())
+}
+
+impl RunResume {
+    /// The files of run `index` (1-based) in `dir`.
+    pub fn new(dir: &Path, index: usize, fingerprint: u64, every_wall_s: f64, restore: bool) -> Self {
+        Self {
+            state: dir.join(format!("run_{index}.state")),
+            done: dir.join(format!("run_{index}.done")),
+            fingerprint,
+            every_wall_s,
+            restore,
+        }
+    }
+
+    fn write(&self, path: &Path, kind: u8, body: &[u8]) -> Result<()> {
+        let mut e = Enc::default();
+        e.0.extend_from_slice(MAGIC);
+        e.0.extend_from_slice(&VERSION.to_le_bytes());
+        e.0.push(kind);
+        e.u64(self.fingerprint);
+        e.0.extend_from_slice(body);
+        let h = fnv1a(&e.0);
+        e.u64(h);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|err| SolverError::io(dir, err))?;
+        }
+        let tmp = path.with_extension("tmp");
+        std::fs::write(&tmp, &e.0).map_err(|err| SolverError::io(&tmp, err))?;
+        std::fs::rename(&tmp, path).map_err(|err| SolverError::io(path, err))
+    }
+
+    /// The body of `path` after its header, checked; None when the file does not exist.
+    fn read(&self, path: &Path, kind: u8) -> Result<Option<Vec<u8>>> {
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(SolverError::io(path, e)),
+        };
+        let bad = |reason: String| SolverError::Checkpoint { path: path.to_path_buf(), reason };
+        let head = MAGIC.len() + 4 + 1 + 8;
+        if bytes.len() < head + 8 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(bad("not a pumpsph study resume file".into()));
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        if fnv1a(body).to_le_bytes() != tail {
+            return Err(bad("checksum mismatch: the file is corrupt or truncated".into()));
+        }
+        let version = u32::from_le_bytes([body[13], body[14], body[15], body[16]]);
+        if version != VERSION || body[17] != kind {
+            return Err(bad(format!("format version {version} kind {}, this build reads version {VERSION} kind {kind}", body[17])));
+        }
+        let mut fp = [0u8; 8];
+        fp.copy_from_slice(&body[18..26]);
+        if u64::from_le_bytes(fp) != self.fingerprint {
+            return Err(bad(format!(
+                "written for a different run (the study's scene, overrides, case, thresholds, end time or sampling, or the \
+                 solver version, changed since); remove {} to start the study afresh",
+                path.parent().map_or_else(String::new, |d| d.display().to_string())
+            )));
+        }
+        Ok(Some(body[head..].to_vec()))
+    }
+
+    /// Save a run in progress: its counters, the evaluator's state and the solver checkpoint.
+    pub(crate) fn save_state(&self, c: &Counters, eval: &[u8], checkpoint: &[u8]) -> Result<()> {
+        let mut e = Enc::default();
+        e.u64(c.particles);
+        e.f64(c.p_steps);
+        e.f64(c.wall_s);
+        e.f64(c.max_compression);
+        e.f64(c.next_sample);
+        e.bytes(eval);
+        e.bytes(checkpoint);
+        self.write(&self.state, KIND_STATE, &e.0)
+    }
+
+    /// A saved run in progress.
+    pub(crate) fn load_state(&self) -> Result<Option<SavedRun>> {
+        let Some(body) = self.read(&self.state, KIND_STATE)? else { return Ok(None) };
+        let mut d = Dec { bytes: &body, at: 0, path: &self.state };
+        let c = Counters { particles: d.u64()?, p_steps: d.f64()?, wall_s: d.f64()?, max_compression: d.f64()?, next_sample: d.f64()? };
+        let eval = d.bytes()?.to_vec();
+        let ck = d.bytes()?.to_vec();
+        if d.at != body.len() {
+            return Err(d.err("trailing bytes"));
+        }
+        Ok(Some(SavedRun { counters: c, eval, checkpoint: ck }))
+    }
+
+    /// A decoder over evaluator-state bytes read from this run's state file.
+    pub(crate) fn decoder<'a>(&'a self, bytes: &'a [u8]) -> Dec<'a> {
+        Dec { bytes, at: 0, path: &self.state }
+    }
+
+    /// Save a finished run's record and drop its state file.
+    pub(crate) fn save_done(&self, r: &RunRecord) -> Result<()> {
+        let mut e = Enc::default();
+        e.u64(r.labels.len() as u64);
+        for l in &r.labels {
+            e.str(l);
+        }
+        e.f64(r.dp.unwrap_or(f64::NAN));
+        e.u64(r.particles as u64);
+        e.u64(r.steps);
+        e.f64(r.sim_time);
+        e.f64(r.wall_s);
+        e.f64(r.particle_steps_per_second);
+        e.named(&r.metrics);
+        match &r.outcome {
+            Outcome::Completed => e.u64(0),
+            Outcome::Degraded(reasons) => {
+                e.u64(1);
+                e.u64(reasons.len() as u64);
+                for s in reasons {
+                    e.str(s);
+                }
+            }
+            Outcome::Failed { time, step, reason } | Outcome::Stopped { time, step, reason } => {
+                e.u64(if matches!(r.outcome, Outcome::Failed { .. }) { 2 } else { 3 });
+                e.f64(*time);
+                e.u64(*step);
+                e.str(reason);
+            }
+        }
+        e.u64(r.series.len() as u64);
+        for (t, v) in &r.series {
+            e.f64(*t);
+            for x in v {
+                e.f64(*x);
+            }
+        }
+        self.write(&self.done, KIND_DONE, &e.0)?;
+        match std::fs::remove_file(&self.state) {
+            Ok(()) => Ok(()),
+            Err(err) if err.kind() == std::io::ErrorKind::NotFound => Ok(()),
+            Err(err) => Err(SolverError::io(&self.state, err)),
+        }
+    }
+
+    /// A finished run's record; `columns` names its series (the case's).
+    pub(crate) fn load_done(&self, columns: &'static [&'static str]) -> Result<Option<RunRecord>> {
+        let Some(body) = self.read(&self.done, KIND_DONE)? else { return Ok(None) };
+        let mut d = Dec { bytes: &body, at: 0, path: &self.done };
+        let n = d.len(8)?;
+        let labels = (0..n).map(|_| d.str()).collect::<Result<Vec<_>>>()?;
+        let dp = Some(d.f64()?).filter(|x| !x.is_nan());
+        let particles = d.u64()? as usize;
+        let steps = d.u64()?;
+        let sim_time = d.f64()?;
+        let wall_s = d.f64()?;
+        let particle_steps_per_second = d.f64()?;
+        let metrics = d.named()?;
+        let outcome = match d.u64()? {
+            0 => Outcome::Completed,
+            1 => {
+                let n = d.len(8)?;
+                Outcome::Degraded((0..n).map(|_| d.str()).collect::<Result<Vec<_>>>()?)
+            }
+            k @ (2 | 3) => {
+                let (time, step, reason) = (d.f64()?, d.u64()?, d.str()?);
+                if k == 2 {
+                    Outcome::Failed { time, step, reason }
+                } else {
+                    Outcome::Stopped { time, step, reason }
+                }
+            }
+            k => return Err(d.err(format!("unknown outcome {k}"))),
+        };
+        let n = d.len(8 * (1 + super::cases::SERIES_WIDTH))?;
+        let mut series = Vec::with_capacity(n);
+        for _ in 0..n {
+            let t = d.f64()?;
+            let mut v = [0.0; super::cases::SERIES_WIDTH];
+            for x in &mut v {
+                *x = d.f64()?;
+            }
+            series.push((t, v));
+        }
+        if d.at != body.len() {
+            return Err(d.err("trailing bytes"));
+        }
+        let series_columns = if series.is_empty() { &[][..] } else { columns };
+        Ok(Some(RunRecord { labels, dp, particles, steps, sim_time, wall_s, particle_steps_per_second, metrics, outcome, series, series_columns }))
+    }
+}
