@@ -105,17 +105,19 @@ pub fn state_hash<D: Dim>(sim: &Simulation<D>) -> u64 {
     fnv1a(&a)
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-    path: &'a Path,
+/// A little-endian reader over a file's bytes whose errors name the file (also the study's
+/// resume files).
+pub(crate) struct Reader<'a> {
+    pub(crate) bytes: &'a [u8],
+    pub(crate) at: usize,
+    pub(crate) path: &'a Path,
 }
 
 impl<'a> Reader<'a> {
-    fn err(&self, reason: impl Into<String>) -> SolverError {
+    pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
         SolverError::Checkpoint { path: self.path.to_path_buf(), reason: reason.into() }
     }
-    fn take(&mut self, n: usize) -> Result<&'a [u8]> {
+    pub(crate) fn take(&mut self, n: usize) -> Result<&'a [u8]> {
         if self.bytes.len() - self.at < n {
             return Err(self.err(format!("truncated at byte {}", self.at)));
         }
@@ -127,7 +129,7 @@ impl<'a> Reader<'a> {
         let b = self.take(4)?;
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
-    fn block(&mut self) -> Result<&'a [u8]> {
+    pub(crate) fn block(&mut self) -> Result<&'a [u8]> {
         let b = self.take(8)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(b);

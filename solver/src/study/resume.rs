@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use super::run::{Outcome, RunRecord};
 use super::spec::StudySpec;
 use crate::error::{Result, SolverError};
-use crate::io::checkpoint::fnv1a;
+use crate::io::checkpoint::{fnv1a, Reader};
 
 const MAGIC: &[u8; 13] = b"PUMPSPH-STUDY";
 const VERSION: u32 = 1;
@@ -60,27 +60,21 @@ impl Enc {
 }
 
 /// Decoder over a file's bytes; errors name the file.
-pub(crate) struct Dec<'a> {
-    bytes: &'a [u8],
-    at: usize,
-    path: &'a Path,
-}
+pub(crate) struct Dec<'a>(Reader<'a>);
 
 impl<'a> Dec<'a> {
-    pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
-        SolverError::Checkpoint { path: self.path.to_path_buf(), reason: reason.into() }
+    fn new(bytes: &'a [u8], path: &'a Path) -> Self {
+        Dec(Reader { bytes, at: 0, path })
     }
-    fn take(&mut self, n: usize) -> Result<&'a [u8]> {
-        if self.bytes.len() - self.at < n {
-            return Err(self.err(format!("truncated at byte {}", self.at)));
-        }
-        let s = &self.bytes[self.at..self.at + n];
-        self.at += n;
-        Ok(s)
+    pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
+        self.0.err(reason)
+    }
+    fn done(&self) -> Result<()> {
+        if self.0.at == self.0.bytes.len() { Ok(()) } else { Err(self.err("trailing bytes")) }
     }
     pub(crate) fn u64(&mut self) -> Result<u64> {
         let mut a = [0u8; 8];
-        a.copy_from_slice(self.take(8)?);
+        a.copy_from_slice(self.0.take(8)?);
         Ok(u64::from_le_bytes(a))
     }
     pub(crate) fn f64(&mut self) -> Result<f64> {
@@ -89,14 +83,13 @@ impl<'a> Dec<'a> {
     /// A length that must fit in what is left of the file at `min_size` bytes per element.
     pub(crate) fn len(&mut self, min_size: usize) -> Result<usize> {
         let n = self.u64()?;
-        if n.saturating_mul(min_size.max(1) as u64) > (self.bytes.len() - self.at) as u64 {
-            return Err(self.err(format!("a length of {n} at byte {} overruns the file", self.at)));
+        if n.saturating_mul(min_size.max(1) as u64) > (self.0.bytes.len() - self.0.at) as u64 {
+            return Err(self.err(format!("a length of {n} at byte {} overruns the file", self.0.at)));
         }
         Ok(n as usize)
     }
     pub(crate) fn bytes(&mut self) -> Result<&'a [u8]> {
-        let n = self.len(1)?;
-        self.take(n)
+        self.0.block()
     }
     pub(crate) fn str(&mut self) -> Result<String> {
         let b = self.bytes()?;
@@ -242,19 +235,17 @@ impl RunResume {
     /// A saved run in progress.
     pub(crate) fn load_state(&self) -> Result<Option<SavedRun>> {
         let Some(body) = self.read(&self.state, KIND_STATE)? else { return Ok(None) };
-        let mut d = Dec { bytes: &body, at: 0, path: &self.state };
+        let mut d = Dec::new(&body, &self.state);
         let c = Counters { particles: d.u64()?, p_steps: d.f64()?, wall_s: d.f64()?, max_compression: d.f64()?, next_sample: d.f64()? };
         let eval = d.bytes()?.to_vec();
         let ck = d.bytes()?.to_vec();
-        if d.at != body.len() {
-            return Err(d.err("trailing bytes"));
-        }
+        d.done()?;
         Ok(Some(SavedRun { counters: c, eval, checkpoint: ck }))
     }
 
     /// A decoder over evaluator-state bytes read from this run's state file.
     pub(crate) fn decoder<'a>(&'a self, bytes: &'a [u8]) -> Dec<'a> {
-        Dec { bytes, at: 0, path: &self.state }
+        Dec::new(bytes, &self.state)
     }
 
     /// Save a finished run's record and drop its state file.
@@ -305,7 +296,7 @@ impl RunResume {
     /// A finished run's record; `columns` names its series (the case's).
     pub(crate) fn load_done(&self, columns: &'static [&'static str]) -> Result<Option<RunRecord>> {
         let Some(body) = self.read(&self.done, KIND_DONE)? else { return Ok(None) };
-        let mut d = Dec { bytes: &body, at: 0, path: &self.done };
+        let mut d = Dec::new(&body, &self.done);
         let n = d.len(8)?;
         let labels = (0..n).map(|_| d.str()).collect::<Result<Vec<_>>>()?;
         let dp = Some(d.f64()?).filter(|x| !x.is_nan());
@@ -341,9 +332,7 @@ impl RunResume {
             }
             series.push((t, v));
         }
-        if d.at != body.len() {
-            return Err(d.err("trailing bytes"));
-        }
+        d.done()?;
         let series_columns = if series.is_empty() { &[][..] } else { columns };
         Ok(Some(RunRecord { labels, dp, particles, steps, sim_time, wall_s, particle_steps_per_second, metrics, outcome, series, series_columns }))
     }
