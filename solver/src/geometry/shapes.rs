@@ -290,12 +290,35 @@ impl Region {
 }
 
 /// The walls of a box-shaped tank: nodes of `[lo, hi]` within `layers` nodes of each face that
-/// is not listed in `open` (`"-x"`, `"+x"`, `"-y"`, `"+y"`, `"-z"`, `"+z"`).
-pub fn tank_walls(lat: &Lattice, lo: [f64; 3], hi: [f64; 3], layers: usize, open: &[String]) -> Vec<[i64; 3]> {
-    let (a, b) = lat.range(lo, hi, 0.0);
+/// is not listed in `open` (`"-x"`, `"+x"`, `"-y"`, `"+y"`, `"-z"`, `"+z"`). With `outside`,
+/// the `layers` nodes beyond each closed face instead (corners and edges filled), so that the
+/// box itself is left to the fluid: its shapes then fill the tank as given, whatever the
+/// spacing and the number of layers.
+pub fn tank_walls(lat: &Lattice, lo: [f64; 3], hi: [f64; 3], layers: usize, open: &[String], outside: bool) -> Vec<[i64; 3]> {
     let tol = 1e-6 * lat.dp;
-    let t = layers as f64 * lat.dp - tol;
     let names = [["-x", "+x"], ["-y", "+y"], ["-z", "+z"]];
+    if outside {
+        // Closed faces move out by `layers` spacings; a node of that larger box is a wall node
+        // if it lies outside `[lo, hi]` (the fluid keeps the nodes on the faces).
+        let t = layers as f64 * lat.dp + tol;
+        let (mut elo, mut ehi) = (lo, hi);
+        for k in 0..lat.dim {
+            if !open.iter().any(|o| o == names[k][0]) {
+                elo[k] -= t;
+            }
+            if !open.iter().any(|o| o == names[k][1]) {
+                ehi[k] += t;
+            }
+        }
+        let (a, b) = lat.range(elo, ehi, 0.0);
+        return lat.select(a, b, |p| {
+            let in_larger = (0..lat.dim).all(|k| p[k] >= elo[k] && p[k] <= ehi[k]);
+            let in_box = (0..lat.dim).all(|k| p[k] >= lo[k] - tol && p[k] <= hi[k] + tol);
+            in_larger && !in_box
+        });
+    }
+    let (a, b) = lat.range(lo, hi, 0.0);
+    let t = layers as f64 * lat.dp - tol;
     lat.select(a, b, |p| {
         let mut inside = true;
         let mut near_closed_face = false;
@@ -352,9 +375,26 @@ mod tests {
     #[test]
     fn tank_with_open_top_has_no_lid() {
         let lat = Lattice { origin: [0.0; 3], dp: 0.1, dim: 2 };
-        let w = tank_walls(&lat, [0.0; 3], [1.0, 0.5, 0.0], 1, &["+y".to_string()]);
+        let w = tank_walls(&lat, [0.0; 3], [1.0, 0.5, 0.0], 1, &["+y".to_string()], false);
         // Floor 11 nodes + two side walls of 5 nodes above the floor.
         assert_eq!(w.len(), 11 + 2 * 5);
         assert!(w.iter().all(|n| n[1] < 5 || n[0] == 0 || n[0] == 10));
+    }
+
+    #[test]
+    fn outside_walls_leave_the_whole_box_to_the_fluid() {
+        // Nodes at (i + 1/2) dp: the box [0, 1] x [0, 0.5] holds 10 x 5 of them.
+        let lat = Lattice { origin: [0.05, 0.05, 0.0], dp: 0.1, dim: 2 };
+        let w = tank_walls(&lat, [0.0; 3], [1.0, 0.5, 0.0], 3, &["+y".to_string()], true);
+        let pts: Vec<[f64; 3]> = w.iter().map(|n| lat.point(*n)).collect();
+        assert!(pts.iter().all(|p| !(p[0] > 0.0 && p[0] < 1.0 && p[1] > 0.0 && p[1] < 0.5)), "a wall node inside the box");
+        // Floor: 3 layers under the box and its two side walls (16 columns: 10 + 2 x 3); side
+        // walls: 3 columns each beside the box's 5 rows, none above the open top.
+        assert_eq!(w.len(), 16 * 3 + 2 * 3 * 5);
+        assert!(pts.iter().all(|p| p[1] < 0.5 && p[0] > -0.31 && p[0] < 1.31 && p[1] > -0.31));
+        // The layers nearest the box are half a spacing from its faces: the walls' surface is the box's.
+        let near = |f: &dyn Fn(&[f64; 3]) -> f64| pts.iter().map(f).fold(f64::INFINITY, f64::min);
+        assert!((near(&|p| (p[1] - 0.0).abs()) - 0.05).abs() < 1e-9);
+        assert!((near(&|p| (p[0] - 1.0).abs()) - 0.05).abs() < 1e-9);
     }
 }

@@ -57,7 +57,7 @@ impl Scene {
             crate::geometry::lattice::segments_to_points(segs, [lat.origin[0], lat.origin[1]], lat.dp)
         };
         Ok(match spec {
-            PartSpec::TankWalls { lo, hi, layers, open } => tank_walls(lat, *lo, *hi, *layers, open),
+            PartSpec::TankWalls { lo, hi, layers, open, outside } => tank_walls(lat, *lo, *hi, *layers, open, *outside),
             PartSpec::Solid { shapes, minus } => Region { shapes: shapes.clone(), minus: minus.clone() }.fill(lat),
             PartSpec::Shell { shapes, minus, layers } => {
                 Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)

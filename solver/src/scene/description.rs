@@ -247,7 +247,8 @@ pub struct InitialSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PartSpec {
-    /// Walls of a box tank, `layers` thick inside `[lo, hi]`, faces in `open` left out.
+    /// Walls of a box tank, `layers` thick inside `[lo, hi]` (or, with `outside`, beyond its
+    /// faces), faces in `open` left out.
     TankWalls {
         /// Lower corner (m).
         lo: [f64; 3],
@@ -259,6 +260,11 @@ pub enum PartSpec {
         /// Open faces: "-x", "+x", "-y", "+y", "-z", "+z".
         #[serde(default)]
         open: Vec<String>,
+        /// Put the layers beyond the box's faces, so that the box is the fluid's space at every
+        /// spacing and layer count; default false: inside the box, where the walls take the
+        /// tank's inner `layers` dp of every closed face (and of the fluid shapes that reach it).
+        #[serde(default)]
+        outside: bool,
     },
     /// A solid region (all lattice nodes inside).
     Solid {
@@ -643,7 +649,7 @@ impl Scene {
             for (j, part) in b.parts.iter().enumerate() {
                 let f = format!("bodies[{i}].parts[{j}]");
                 match part {
-                    PartSpec::TankWalls { layers, open, lo, hi } => {
+                    PartSpec::TankWalls { layers, open, lo, hi, .. } => {
                         c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?;
                         for o in open {
                             if !["-x", "+x", "-y", "+y", "-z", "+z"].contains(&o.as_str()) {
