@@ -274,11 +274,7 @@ impl Evaluator {
     /// The state that sampling has built up, for a study's resume file (the rest is derived
     /// from the case and the scene by [`Evaluator::new`]).
     pub(crate) fn save_state(&self, e: &mut Enc) {
-        e.u64(self.series.len() as u64);
-        for (t, v) in &self.series {
-            e.f64(*t);
-            v.iter().for_each(|x| e.f64(*x));
-        }
+        e.series(&self.series);
         e.named(&self.extra);
         e.f64s(&self.pending_times);
         e.f64s(&self.probe_pressure);
@@ -302,17 +298,7 @@ impl Evaluator {
     /// Restore what [`Evaluator::save_state`] wrote (into an evaluator made by `new` for the
     /// same case and scene).
     pub(crate) fn load_state(&mut self, d: &mut Dec<'_>) -> Result<()> {
-        let n = d.len(8 * (1 + SERIES_WIDTH))?;
-        self.series = (0..n)
-            .map(|_| {
-                let t = d.f64()?;
-                let mut v = [0.0; SERIES_WIDTH];
-                for x in &mut v {
-                    *x = d.f64()?;
-                }
-                Ok((t, v))
-            })
-            .collect::<Result<_>>()?;
+        self.series = d.series()?;
         self.extra = d.named()?;
         self.pending_times = d.f64s()?;
         self.probe_pressure = d.f64s()?;
@@ -654,7 +640,15 @@ impl Evaluator {
     /// The names (with units) of the columns of [`Evaluator::series`] that this case fills;
     /// empty for cases without a time series.
     pub fn series_columns(&self) -> &'static [&'static str] {
-        match self.case {
+        self.case.series_columns()
+    }
+}
+
+impl Case {
+    /// The names (with units) of the series columns this case fills; empty for cases without
+    /// a time series.
+    pub fn series_columns(&self) -> &'static [&'static str] {
+        match self {
             Case::Dambreak2d { .. } => &["front_m", "martin_moyce_front_m"],
             Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m"],
             Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s", "experiment_force_x_n"],

@@ -9,13 +9,15 @@
 //! - `run_<i>.done`: the run's record, written when it ends (completed, degraded or failed).
 //!
 //! Both start with a fingerprint of what the run computes (its resolved scene table, the case,
-//! the classification thresholds, end time and sampling, the solver version), so a changed
-//! study is not resumed from another's state; both end with an FNV-1a checksum. The directory
+//! the classification thresholds, end time and sampling, the solver version) combined with a
+//! hash of the executable, so a changed study or another build is not resumed from another's
+//! state; both end with an FNV-1a checksum. The directory
 //! is removed when the whole study has finished. Floats are stored as their bits, so a resumed
 //! run continues bit for bit.
 
 use std::path::{Path, PathBuf};
 
+use super::cases::SERIES_WIDTH;
 use super::run::{Outcome, RunRecord};
 use super::spec::StudySpec;
 use crate::error::{Result, SolverError};
@@ -55,6 +57,14 @@ impl Enc {
         for (n, x) in v {
             self.str(n);
             self.f64(*x);
+        }
+    }
+    /// A case's sampled series: (time, values) rows.
+    pub(crate) fn series(&mut self, v: &[(f64, [f64; SERIES_WIDTH])]) {
+        self.u64(v.len() as u64);
+        for (t, row) in v {
+            self.f64(*t);
+            row.iter().for_each(|x| self.f64(*x));
         }
     }
 }
@@ -103,6 +113,20 @@ impl<'a> Dec<'a> {
         let n = self.len(16)?;
         (0..n).map(|_| Ok((self.str()?, self.f64()?))).collect()
     }
+    /// What [`Enc::series`] wrote.
+    pub(crate) fn series(&mut self) -> Result<Vec<(f64, [f64; SERIES_WIDTH])>> {
+        let n = self.len(8 * (1 + SERIES_WIDTH))?;
+        (0..n)
+            .map(|_| {
+                let t = self.f64()?;
+                let mut row = [0.0; SERIES_WIDTH];
+                for x in &mut row {
+                    *x = self.f64()?;
+                }
+                Ok((t, row))
+            })
+            .collect()
+    }
 }
 
 /// The counters of a run in progress, besides the solver and the evaluator.
@@ -142,6 +166,14 @@ pub struct RunResume {
     pub every_wall_s: f64,
     /// Continue from the files found (`--resume`); otherwise they are ignored and replaced.
     pub restore: bool,
+}
+
+/// The result of removing `path`, where its being absent already counts as done.
+pub(crate) fn missing_is_ok(r: std::io::Result<()>, path: &Path) -> Result<()> {
+    match r {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SolverError::io(path, e)),
+        _ => Ok(()),
+    }
 }
 
 /// The resume directory of a study written to `out`.
@@ -194,29 +226,28 @@ impl RunResume {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(SolverError::io(path, e)),
         };
-        let bad = |reason: String| SolverError::Checkpoint { path: path.to_path_buf(), reason };
-        let head = MAGIC.len() + 4 + 1 + 8;
-        if bytes.len() < head + 8 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(bad("not a pumpsph study resume file".into()));
+        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(SolverError::Checkpoint { path: path.to_path_buf(), reason: "not a pumpsph study resume file".into() });
         }
         let (body, tail) = bytes.split_at(bytes.len() - 8);
+        let mut d = Dec::new(body, path);
         if fnv1a(body).to_le_bytes() != tail {
-            return Err(bad("checksum mismatch: the file is corrupt or truncated".into()));
+            return Err(d.err("checksum mismatch: the file is corrupt or truncated"));
         }
-        let version = u32::from_le_bytes([body[13], body[14], body[15], body[16]]);
-        if version != VERSION || body[17] != kind {
-            return Err(bad(format!("format version {version} kind {}, this build reads version {VERSION} kind {kind}", body[17])));
+        d.0.take(MAGIC.len())?;
+        let version = d.0.u32()?;
+        let found = d.0.take(1)?[0];
+        if version != VERSION || found != kind {
+            return Err(d.err(format!("format version {version} kind {found}, this build reads version {VERSION} kind {kind}")));
         }
-        let mut fp = [0u8; 8];
-        fp.copy_from_slice(&body[18..26]);
-        if u64::from_le_bytes(fp) != self.fingerprint {
-            return Err(bad(format!(
+        if d.u64()? != self.fingerprint {
+            return Err(d.err(format!(
                 "written for a different run (the study's scene, overrides, case, thresholds, end time or sampling, or the \
-                 solver version, changed since); remove {} to start the study afresh",
-                path.parent().map_or_else(String::new, |d| d.display().to_string())
+                 study executable, changed since); remove {} to start the study afresh",
+                path.parent().map_or_else(String::new, |p| p.display().to_string())
             )));
         }
-        Ok(Some(body[head..].to_vec()))
+        Ok(Some(body[d.0.at..].to_vec()))
     }
 
     /// Save a run in progress: its counters, the evaluator's state and the solver checkpoint.
@@ -278,19 +309,9 @@ impl RunResume {
                 e.str(reason);
             }
         }
-        e.u64(r.series.len() as u64);
-        for (t, v) in &r.series {
-            e.f64(*t);
-            for x in v {
-                e.f64(*x);
-            }
-        }
+        e.series(&r.series);
         self.write(&self.done, KIND_DONE, &e.0)?;
-        match std::fs::remove_file(&self.state) {
-            Ok(()) => Ok(()),
-            Err(err) if err.kind() == std::io::ErrorKind::NotFound => Ok(()),
-            Err(err) => Err(SolverError::io(&self.state, err)),
-        }
+        missing_is_ok(std::fs::remove_file(&self.state), &self.state)
     }
 
     /// A finished run's record; `columns` names its series (the case's).
@@ -322,16 +343,7 @@ impl RunResume {
             }
             k => return Err(d.err(format!("unknown outcome {k}"))),
         };
-        let n = d.len(8 * (1 + super::cases::SERIES_WIDTH))?;
-        let mut series = Vec::with_capacity(n);
-        for _ in 0..n {
-            let t = d.f64()?;
-            let mut v = [0.0; super::cases::SERIES_WIDTH];
-            for x in &mut v {
-                *x = d.f64()?;
-            }
-            series.push((t, v));
-        }
+        let series = d.series()?;
         d.done()?;
         let series_columns = if series.is_empty() { &[][..] } else { columns };
         Ok(Some(RunRecord { labels, dp, particles, steps, sim_time, wall_s, particle_steps_per_second, metrics, outcome, series, series_columns }))

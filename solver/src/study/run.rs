@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::cases::Evaluator;
-use super::resume::{fingerprint, resume_dir, Counters, Enc, RunResume};
+use super::resume::{fingerprint, missing_is_ok, resume_dir, Counters, Enc, RunResume};
 use super::spec::{apply_overrides, ClassifySpec, StudySpec};
 use crate::error::{Result, SolverError};
 use crate::scene::{build, DynSimulation, Scene};
@@ -304,7 +304,7 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
         let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
         let index = i + 1;
         let resume = RunResume::new(&dir, index, fingerprint(&spec, &table) ^ build_id, spec.study.checkpoint_wall_s, opts.resume);
-        let finished = if opts.resume { resume.load_done(Evaluator::new(&spec.case, &scene).series_columns())? } else { None };
+        let finished = if opts.resume { resume.load_done(spec.case.series_columns())? } else { None };
         let rec = match finished {
             Some(r) => r,
             None => {
@@ -342,18 +342,11 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
     let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     if !records.iter().any(|r| matches!(r.outcome, Outcome::Stopped { .. })) {
-        remove_dir(&dir)?;
+        missing_is_ok(std::fs::remove_dir_all(&dir), &dir)?;
     }
     Ok(records)
 }
 
-fn remove_dir(dir: &Path) -> Result<()> {
-    match std::fs::remove_dir_all(dir) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(SolverError::io(dir, e)),
-    }
-}
 
 /// A fingerprint of the running executable, so that a study is resumed only by the build that
 /// saved its state (another build need not continue it bit for bit). 0 if it cannot be read.
