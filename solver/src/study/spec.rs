@@ -51,6 +51,10 @@ pub struct StudyMeta {
     /// --resume` continues a study that was stopped part way; default 600.
     #[serde(default = "default_checkpoint_wall")]
     pub checkpoint_wall_s: f64,
+    /// Overrides of the scene applied to every run before its axes' (dotted paths, as in an
+    /// axis value's `set`): what the whole study changes in the scene it starts from.
+    #[serde(default)]
+    pub set: toml::Table,
 }
 
 fn default_budget() -> f64 {
@@ -180,7 +184,8 @@ impl StudySpec {
 
     /// The variants: for each, the labels along the axes and the merged overrides.
     pub fn variants(&self) -> Vec<(Vec<String>, toml::Table, Option<f64>)> {
-        let mut out: Vec<(Vec<String>, toml::Table, Option<f64>)> = vec![(Vec::new(), toml::Table::new(), None)];
+        let base_dp = self.study.set.get("numerics.dp").and_then(|x| x.as_float());
+        let mut out: Vec<(Vec<String>, toml::Table, Option<f64>)> = vec![(Vec::new(), self.study.set.clone(), base_dp)];
         for axis in &self.axes {
             let mut next = Vec::new();
             for (labels, set, dp) in &out {
@@ -259,6 +264,19 @@ mod tests {
         let bad: toml::Table = toml::from_str("\"bodies.7.name\" = \"z\"").expect("toml");
         let e = apply_overrides(&mut t, &bad, "x.toml").expect_err("out of range");
         assert!(e.to_string().contains("bodies.7.name"), "{e}");
+    }
+
+    #[test]
+    fn the_study_wide_set_reaches_every_run_and_axes_override_it() {
+        let text = "[study]\nname = \"x\"\nscene = \"s.toml\"\nset = { \"numerics.dp\" = 0.02, \"bodies.0.layers\" = 2 }\n\
+                    [case]\nkind = \"none\"\n[[axes]]\nname = \"a\"\n\
+                    values = [{ label = \"p\", set = {} }, { label = \"q\", set = { \"numerics.dp\" = 0.01 } }]\n";
+        let spec: StudySpec = toml::from_str(text).expect("study");
+        let v = spec.variants();
+        assert_eq!(v.len(), 2);
+        assert!(v.iter().all(|(_, set, _)| set.get("bodies.0.layers").and_then(|x| x.as_integer()) == Some(2)));
+        assert_eq!((v[0].2, v[1].2), (Some(0.02), Some(0.01)), "the axis's dp replaces the study's");
+        assert_eq!(v[1].1["numerics.dp"].as_float(), Some(0.01));
     }
 
     #[test]
