@@ -3,6 +3,7 @@
 //! State (particles, bodies, time) is separate from the algorithm (`equations`, `neighbours`);
 //! [`Simulation::step`] advances one time step and returns what happened.
 
+use std::collections::HashMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -214,6 +215,63 @@ impl<D: Dim> Simulation<D> {
     /// a column starts near equilibrium: `rho = rho0 (1 + (rho0 |g| depth + p0) / B)^(1/gamma)`.
     /// Without gravity only `p0` is applied.
     pub fn set_hydrostatic_density(&mut self, surface: f64, p0: f64) {
+        self.set_hydrostatic_density_with(|_| surface, |_| surface, p0);
+    }
+
+    /// [`Simulation::set_hydrostatic_density`] with a surface per fluid particle (`fluid_surface`,
+    /// one height per particle of [`Simulation::fluid`], m along -g; `-inf` for none): waters at
+    /// rest at different levels, like a reservoir and the thin bed in front of its gate. Each
+    /// boundary particle takes the surface of the nearest fluid particle within the kernel's
+    /// support, so a wall starts at the pressure of the water beside it; one farther from
+    /// every fluid particle takes `far_surface`.
+    pub fn set_hydrostatic_density_by_particle(&mut self, fluid_surface: &[f64], far_surface: f64, p0: f64) -> Result<()> {
+        if fluid_surface.len() != self.fluid.len() {
+            return Err(SolverError::InvalidArgument(format!(
+                "{} surface heights for {} fluid particles",
+                fluid_surface.len(),
+                self.fluid.len()
+            )));
+        }
+        // Fluid particles bucketed in cubes of the support: the nearest within it lies in the
+        // 3^D cubes around a boundary particle.
+        let r = self.consts.support as f64;
+        let cell = |a: [f64; 3]| [(a[0] / r).floor() as i64, (a[1] / r).floor() as i64, (a[2] / r).floor() as i64];
+        let mut buckets: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        for (i, p) in self.fluid.pos64.iter().enumerate() {
+            buckets.entry(cell(p.to3())).or_default().push(i);
+        }
+        let reach: &[i64] = &[-1, 0, 1];
+        let flat: &[i64] = &[0];
+        let (kz, ky) = (if D::D == 3 { reach } else { flat }, reach);
+        let bound_surface: Vec<f64> = self
+            .bound
+            .pos64
+            .iter()
+            .map(|p| {
+                let a = p.to3();
+                let c = cell(a);
+                let mut best = (r * r, far_surface);
+                for &dz in kz {
+                    for &dy in ky {
+                        for dx in -1..=1 {
+                            for &j in buckets.get(&[c[0] + dx, c[1] + dy, c[2] + dz]).map_or(&[][..], |v| v.as_slice()) {
+                                let b = self.fluid.pos64[j].to3();
+                                let d2 = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+                                if d2 < best.0 {
+                                    best = (d2, fluid_surface[j]);
+                                }
+                            }
+                        }
+                    }
+                }
+                best.1
+            })
+            .collect();
+        self.set_hydrostatic_density_with(|i| fluid_surface[i], |i| bound_surface[i], p0);
+        Ok(())
+    }
+
+    fn set_hydrostatic_density_with(&mut self, fluid_surface: impl Fn(usize) -> f64, bound_surface: impl Fn(usize) -> f64, p0: f64) {
         let g = self.setup.physics.gravity;
         let gm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
         if gm == 0.0 {
@@ -222,11 +280,12 @@ impl<D: Dim> Simulation<D> {
         }
         let up = [-g[0] / gm, -g[1] / gm, -g[2] / gm];
         let c = self.consts;
-        for set in [&mut self.fluid, &mut self.bound] {
+        let surfaces: [&dyn Fn(usize) -> f64; 2] = [&fluid_surface, &bound_surface];
+        for (set, surface) in [&mut self.fluid, &mut self.bound].into_iter().zip(surfaces) {
             for (i, p) in set.pos64.iter().enumerate() {
                 let a = p.to3();
                 let height = up[0] * a[0] + up[1] * a[1] + up[2] * a[2];
-                let depth = (surface - height).max(0.0);
+                let depth = (surface(i) - height).max(0.0);
                 let rho = c.density_for_pressure(c.rho0 as f64 * gm * depth + c.p_background as f64 + p0) as Real;
                 set.rho[i] = rho;
                 set.rho_prev[i] = rho;

@@ -78,9 +78,10 @@ fn stability_classifier_flags_unstable_settings() {
 
 #[test]
 fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
-    // dp = 2 cm (29 000 particles, dry bed: the 1 cm wet bed needs dp <= 1 cm). The experiment's
-    // force rises at 0.335 s and peaks at 33 N near 0.40 s; a dry bed arrives earlier and hits
-    // harder, so this checks the impact time window and the order of magnitude only.
+    // dp = 2 cm (35 870 particles, walls outside the tank: the wet bed is one layer, 2 cm thick
+    // at this spacing against the experiment's 1 cm). The experiment's force rises at 0.335 s
+    // and peaks at 33 N near 0.40 s; at this spacing the surge arrives early and hits harder,
+    // so this checks the impact time window and the order of magnitude only.
     let r = run_row("studies/yeh_petroff_methods.toml", "dp 0.02 & 5 delta+shift 1", Some(0.6));
     let r = if r.particles > 0 { r } else { panic!("no run") };
     assert!(matches!(r.outcome, Outcome::Completed | Outcome::Degraded(_)), "{}: {}", r.outcome.class(), r.outcome.detail());

@@ -156,6 +156,9 @@ impl Scene {
             }
             sim.add_open_boundary(i, &pts)?;
         }
+        // Each region's particles, as ranges of the fluid set, for the regions with a surface
+        // of their own.
+        let mut own_surface: Vec<(std::ops::Range<usize>, f64)> = Vec::new();
         for (i, f) in self.fluid.iter().enumerate() {
             let mut nodes: Vec<[i64; 3]> = if let Some(fl) = &f.flood {
                 let lo = lat.node(fl.lo);
@@ -184,7 +187,11 @@ impl Scene {
                     allowed: "generates no free lattice nodes: it is empty or fully covered by bodies".into(),
                 });
             }
+            let first = sim.fluid().len();
             sim.add_fluid(&pts, f.velocity);
+            if let Some(z) = f.hydrostatic_surface {
+                own_surface.push((first..sim.fluid().len(), z));
+            }
         }
         if sim.fluid().is_empty() {
             return Err(SolverError::SceneValue {
@@ -195,6 +202,16 @@ impl Scene {
             });
         }
         match (self.initial.hydrostatic_surface, self.initial.pressure) {
+            _ if !own_surface.is_empty() => {
+                // The other regions (and open-boundary buffers) at the scene's surface, or at
+                // the uniform pressure alone without one.
+                let global = self.initial.hydrostatic_surface.unwrap_or(f64::NEG_INFINITY);
+                let mut surface = vec![global; sim.fluid().len()];
+                for (range, z) in &own_surface {
+                    surface[range.clone()].fill(*z);
+                }
+                sim.set_hydrostatic_density_by_particle(&surface, global, self.initial.pressure.unwrap_or(0.0))?;
+            }
             (Some(z), p) => sim.set_hydrostatic_density(z, p.unwrap_or(0.0)),
             (None, Some(p)) => sim.set_uniform_pressure(p),
             (None, None) => {}

@@ -415,6 +415,12 @@ pub struct FluidSpec {
     /// like a wet bed): then it is left out instead of being an error.
     #[serde(default)]
     pub optional: bool,
+    /// This region's free surface for the initial hydrostatic pressure (m, along -g), where
+    /// it differs from `[initial] hydrostatic_surface`: a thin bed in front of a reservoir
+    /// starts at its own depth's pressure, not the reservoir's. The walls beside it take the
+    /// surface of the water nearest them.
+    #[serde(default)]
+    pub hydrostatic_surface: Option<f64>,
 }
 
 /// Flood-fill settings.
@@ -772,6 +778,12 @@ impl Scene {
                 check_shape(&c, &format!("fluid[{i}].shapes[{k}]"), s)?;
             }
             c.finite3(&format!("fluid[{i}].velocity"), f.velocity)?;
+            if let Some(z) = f.hydrostatic_surface {
+                c.range(&format!("fluid[{i}].hydrostatic_surface"), z, -1e4, 1e4, false)?;
+            }
+        }
+        if let Some(z) = self.initial.hydrostatic_surface {
+            c.range("initial.hydrostatic_surface", z, -1e4, 1e4, false)?;
         }
         for (i, s) in self.sections.iter().enumerate() {
             let nn = s.normal.iter().map(|x| x * x).sum::<f64>();
