@@ -240,9 +240,9 @@ impl<D: Dim> Simulation<D> {
         for (i, p) in self.fluid.pos64.iter().enumerate() {
             buckets.entry(cell(p.to3())).or_default().push(i);
         }
-        let reach: &[i64] = &[-1, 0, 1];
-        let flat: &[i64] = &[0];
-        let (kz, ky) = (if D::D == 3 { reach } else { flat }, reach);
+        let z_reach = if D::D == 3 { -1..=1 } else { 0..=0 };
+        let offsets: Vec<[i64; 3]> =
+            z_reach.flat_map(|dz| (-1..=1).flat_map(move |dy| (-1..=1).map(move |dx| [dx, dy, dz]))).collect();
         let bound_surface: Vec<f64> = self
             .bound
             .pos64
@@ -251,17 +251,12 @@ impl<D: Dim> Simulation<D> {
                 let a = p.to3();
                 let c = cell(a);
                 let mut best = (r * r, far_surface);
-                for &dz in kz {
-                    for &dy in ky {
-                        for dx in -1..=1 {
-                            for &j in buckets.get(&[c[0] + dx, c[1] + dy, c[2] + dz]).map_or(&[][..], |v| v.as_slice()) {
-                                let b = self.fluid.pos64[j].to3();
-                                let d2 = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
-                                if d2 < best.0 {
-                                    best = (d2, fluid_surface[j]);
-                                }
-                            }
-                        }
+                let near = offsets.iter().filter_map(|o| buckets.get(&[c[0] + o[0], c[1] + o[1], c[2] + o[2]])).flatten();
+                for &j in near {
+                    let b = self.fluid.pos64[j].to3();
+                    let d2 = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+                    if d2 < best.0 {
+                        best = (d2, fluid_surface[j]);
                     }
                 }
                 best.1
