@@ -62,6 +62,11 @@ fn coarse_pump_pumps() {
     let angle = sim.bodies()[id].angle;
     println!("400 rpm: {:?}\n800 rpm: {:?}\nfluid {n0} -> {n1}, impeller angle {angle:.2} rad", w[0], w[1]);
     assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
+    // The flows checked here are small: 0.002-0.006 m2/s at 400 rpm and 0.014-0.018 at 800
+    // rpm (suction, discharge), 0.5-2.5 % of the affinity law's 0.38 and 0.77 m2/s, because the
+    // density-coupled zones hold the loop near shut-off at these speeds (VALIDATION.md
+    // section 5, "At low speed the 2D plant hardly flows", 2026-12-21): the flow assertions
+    // check the sign of that leak, the head ratio is the test's physical check.
     for (x, rpm) in w.iter().zip([400.0, 800.0]) {
         assert!(x.q_suction > 0.0 && x.q_discharge > 0.0, "{rpm} rpm: flow must go from suction to discharge: {x:?}");
         assert!(x.torque < 0.0, "{rpm} rpm: the fluid torque must oppose the rotation: {x:?}");
