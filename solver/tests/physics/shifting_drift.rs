@@ -18,8 +18,9 @@ use pumpsph_solver::D2;
 /// Mean pressure of the fluid (Pa) 0.5 and 1.5 s after the paddle loop's wheel reaches its
 /// speed, with shifting `mode`, its displacement entering continuity or not. The scene's
 /// scripted start (0.5 s at rest, 1 s ramp to 120 rpm) is replaced by the ramp alone, from
-/// rest at t = 0, so the same state is reached 0.5 s sooner: 13 800 steps to 2.5 s per
-/// setting, against 22 000 to the 4 s this test ran to before (2026-12-21).
+/// rest at t = 0, so nearly the same state is reached 0.5 s sooner (the three settings' mean
+/// pressures at 1.5 s lie within 100 Pa of the old start's at 2.0 s): 13 800 steps to 2.5 s
+/// per setting, against 22 000 to the 4 s this test ran to before (2026-12-21).
 fn mean_pressures(mode: &str, continuity: bool) -> (f64, f64) {
     let mut scene = common::scene_with("plants/paddle_loop_2d.toml", |t| {
         let table = format!("mode = \"{mode}\"\ncoefficient = 2.0\ncontinuity = {continuity}");
