@@ -1,5 +1,6 @@
 //! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 6 mm, 400 then 800 rpm): the
-//! impeller turns the right way, water goes from suction to discharge, the fluid torque
+//! impeller turns the right way, water goes from suction to discharge at a real rate (not a
+//! leak past a stalled loop), the fluid torque
 //! opposes the rotation, the head rises with the square of speed, and
 //! the closed-loop inlet keeps the fluid mass constant.
 
@@ -62,20 +63,30 @@ fn coarse_pump_pumps() {
     let angle = sim.bodies()[id].angle;
     println!("400 rpm: {:?}\n800 rpm: {:?}\nfluid {n0} -> {n1}, impeller angle {angle:.2} rad", w[0], w[1]);
     assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
-    // The flows checked here are small: 0.002-0.006 m2/s at 400 rpm and 0.014-0.018 at 800
-    // rpm (suction, discharge), 0.5-2.5 % of the affinity law's 0.38 and 0.77 m2/s, because the
-    // density-coupled zones hold the loop near shut-off at these speeds (VALIDATION.md
-    // section 5, "At low speed the 2D plant hardly flows", 2026-12-21): the flow assertions
-    // check the sign of that leak, the head ratio is the test's physical check.
+    // The plant must carry a real flow, not only the sign of a leak. Until session 25 the scene
+    // shifted with `ignore_boundaries`, which moved the fluid into the blades, drained the
+    // closed loop's pressure and held it near shut-off: 0.002-0.006 m2/s at 400 rpm and
+    // 0.014-0.018 at 800 rpm (suction, discharge), where the affinity law from the 1450 rpm
+    // point of that time (95 m3/h at 6 mm) says 0.38 and 0.77 m2/s (VALIDATION.md section 5).
+    // With `ignore_fixed` and the loop started at the zones' 3 bar (session 26, this test,
+    // 2026-12-21): 0.129 / 0.135 m2/s at 400 rpm (still accelerating) and 0.785 / 0.789 at
+    // 800 rpm. Bounds: 0.05 and 0.35 m2/s, which the stalled plant fails by a factor of 8 to 20.
+    for (x, rpm, least) in [(&w[0], 400.0, 0.05), (&w[1], 800.0, 0.35)] {
+        assert!(
+            x.q_suction > least && x.q_discharge > least,
+            "{rpm} rpm: the flow through both flanges must exceed {least} m2/s (per metre of depth): {x:?}"
+        );
+    }
     for (x, rpm) in w.iter().zip([400.0, 800.0]) {
         assert!(x.q_suction > 0.0 && x.q_discharge > 0.0, "{rpm} rpm: flow must go from suction to discharge: {x:?}");
         assert!(x.torque < 0.0, "{rpm} rpm: the fluid torque must oppose the rotation: {x:?}");
         assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
     }
     let ratio = w[1].dp / w[0].dp;
-    // The affinity law says 4 (pressure rise as the square of speed). Measured 2026-12-17 with
-    // the scene's shifting `ignore_boundaries`: 26.4 -> 114.8 kPa, ratio 4.35, although the
-    // 400 rpm flow has had under two revolutions to settle. With shifting `full` (the scene
+    // The affinity law says 4 (pressure rise as the square of speed). Measured 2026-12-21 with
+    // the scene's shifting `ignore_fixed` from 3 bar: 41.4 -> 118.8 kPa, ratio 2.87, the 400
+    // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with `ignore_boundaries` (the stalled plant):
+    // 26.4 -> 114.8 kPa, ratio 4.35. With shifting `full` (the scene
     // before session 19) it is 17.4 and the test fails: that mode makes pressure without work
     // (measured the same day). Tolerance: 2 to 6.
     assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
