@@ -1,8 +1,7 @@
 //! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 6 mm, 400 then 800 rpm): the
 //! impeller turns the right way, water goes from suction to discharge at a real rate (not a
-//! leak past a stalled loop), the fluid torque
-//! opposes the rotation, the head rises with the square of speed, and
-//! the closed-loop inlet keeps the fluid mass constant.
+//! leak past a stalled loop), the fluid torque opposes the rotation, the head rises with the
+//! square of speed, and the closed-loop inlet keeps the fluid mass constant.
 
 use crate::common;
 
@@ -74,21 +73,18 @@ fn coarse_pump_pumps() {
     for (x, rpm, least) in [(&w[0], 400.0, 0.05), (&w[1], 800.0, 0.35)] {
         assert!(
             x.q_suction > least && x.q_discharge > least,
-            "{rpm} rpm: the flow through both flanges must exceed {least} m2/s (per metre of depth): {x:?}"
+            "{rpm} rpm: flow must go from suction to discharge at more than {least} m2/s (per metre of depth): {x:?}"
         );
-    }
-    for (x, rpm) in w.iter().zip([400.0, 800.0]) {
-        assert!(x.q_suction > 0.0 && x.q_discharge > 0.0, "{rpm} rpm: flow must go from suction to discharge: {x:?}");
         assert!(x.torque < 0.0, "{rpm} rpm: the fluid torque must oppose the rotation: {x:?}");
         assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
     }
     let ratio = w[1].dp / w[0].dp;
     // The affinity law says 4 (pressure rise as the square of speed). Measured 2026-12-21 with
     // the scene's shifting `ignore_fixed` from 3 bar: 41.4 -> 118.8 kPa, ratio 2.87, the 400
-    // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with `ignore_boundaries` (the stalled plant):
-    // 26.4 -> 114.8 kPa, ratio 4.35. With shifting `full` (the scene
-    // before session 19) it is 17.4 and the test fails: that mode makes pressure without work
-    // (measured the same day). Tolerance: 2 to 6.
+    // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with
+    // `ignore_boundaries` (the stalled plant): 26.4 -> 114.8 kPa, ratio 4.35. With shifting
+    // `full` (the scene before session 19) it is 17.4 and the test fails: that mode makes
+    // pressure without work (measured the same day). Tolerance: 2 to 6.
     assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
 }
