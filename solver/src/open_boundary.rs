@@ -330,7 +330,8 @@ pub struct OpenBoundaryState {
     pub flux: f64,
     /// Fluid particles created (inlet) or absorbed (outlet) so far.
     pub transferred: u64,
-    /// Fluid particles that flowed back into an inlet's buffer and were deleted.
+    /// Fluid particles that flowed back into an inlet's buffer (a ring inlet: past it, into the
+    /// disc inside) and were deleted.
     #[serde(default)]
     pub backflow: u64,
     /// Pressure inlets: the integral part of the speed (m/s).
@@ -599,12 +600,17 @@ impl<D: Dim> Simulation<D> {
         let mut absorbed_volume = 0.0f64;
         let mut backflow = 0usize;
         // Planar inlets delete fluid that flows back into the buffer or is pressed into the
-        // wall beside it (it would sit behind the buffer, unconnected). A ring inlet does not:
-        // in a 2D eye the swirl carries fluid across the ring both ways, and deleting it
-        // starves the eye (measured on the pump).
-        if spec.kind == ZoneKind::Inlet && matches!(spec.surface, ZoneSurface::Plane { .. }) {
+        // wall beside it (it would sit behind the buffer, unconnected). A ring inlet keeps the
+        // fluid in its buffer: in a 2D eye the swirl carries fluid across the ring both ways,
+        // and deleting it starves the eye (measured on the pump). It deletes only what passed
+        // the buffer's inner edge into the empty disc inside it: that fluid has no wall to
+        // stop it, gathers there as a free blob under tension and blew up the 2D pump at
+        // 7 mm (0.31 s, density 430 kg/m3 at r = 27 mm inside the 60 mm ring).
+        if spec.kind == ZoneKind::Inlet {
+            let ring = matches!(spec.surface, ZoneSurface::Ring { .. });
             let f = &self.fluid;
-            let keep: Vec<u32> = (0..f.len() as u32).filter(|&i| !surf.behind(f.pos64[i as usize].to3(), depth, slab)).collect();
+            let gone = |p: [f64; 3]| if ring { surf.locate(p).0 < -depth } else { surf.behind(p, depth, slab) };
+            let keep: Vec<u32> = (0..f.len() as u32).filter(|&i| !gone(f.pos64[i as usize].to3())).collect();
             backflow = f.len() - keep.len();
             if backflow > 0 {
                 self.retain_fluid(&keep);

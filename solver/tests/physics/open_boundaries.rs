@@ -379,3 +379,44 @@ fn a_restart_may_change_a_zones_controls_but_not_its_geometry() {
     let e = pumpsph_solver::scene::build(&parse(&moved)).expect("build").read_checkpoint(&ckpt, path).expect_err("moved zone");
     assert!(e.to_string().contains("different"), "{e}");
 }
+
+#[test]
+fn a_ring_inlet_deletes_the_fluid_that_passed_its_buffer_into_the_disc_inside() {
+    // A 2D ring inlet (radius 0.06 m, 4 layers at dp 1 cm: the buffer fills r 0.02-0.06 m)
+    // with a block of fluid in the empty disc inside it (r < 0.015 m) and one outside. Fluid
+    // that passes the buffer's inner edge has no wall to stop it, gathers in the disc as a
+    // free blob under tension and blew up the 2D pump at 7 mm (2026-12-21); the inlet must
+    // delete it and count it as backflow, and leave the fluid outside the ring alone.
+    let text = format!(
+        r#"{}
+[domain]
+lo = [-0.2, -0.2, 0.0]
+hi = [0.2, 0.2, 0.0]
+[[open_boundaries]]
+name = "eye"
+kind = "inlet"
+surface = {{ shape = "ring", center = [0.0, 0.0, 0.0], radius = 0.06 }}
+layers = 4
+velocity = {{ mode = "fixed", speed = 0.1 }}
+[[fluid]]
+shapes = [{{ type = "box", lo = [-0.01, -0.01, 0.0], hi = [0.01, 0.01, 0.0] }}, {{ type = "box", lo = [0.08, -0.04, 0.0], hi = [0.14, 0.04, 0.0] }}]
+"#,
+        header("ring", 1.0, 2.0e4, ARTIFICIAL)
+    );
+    let scene = Scene::from_toml(&text, "ring.toml", std::path::Path::new(".")).expect("scene");
+    let mut sim = scene.build_into::<D2>().expect("build");
+    let count = |sim: &pumpsph_solver::Simulation<D2>, r0: f64, r1: f64| {
+        sim.fluid().pos64.iter().filter(|p| (r0..r1).contains(&p.x.hypot(p.y))).count()
+    };
+    let (disc0, outside0) = (count(&sim, 0.0, 0.02), count(&sim, 0.07, 1.0));
+    assert!(disc0 >= 4, "the block inside the ring was not built ({disc0} particles)");
+    for _ in 0..20 {
+        sim.step().unwrap_or_else(|e| panic!("step: {e}"));
+    }
+    let backflow = sim.open_boundaries().map(|(_, st)| st.backflow).sum::<u64>();
+    let (disc1, outside1) = (count(&sim, 0.0, 0.02), count(&sim, 0.07, 1.0));
+    println!("disc {disc0} -> {disc1}, outside the ring {outside0} -> {outside1}, backflow {backflow}");
+    assert_eq!(disc1, 0, "{disc1} fluid particles left in the disc inside the ring's buffer");
+    assert_eq!(backflow, disc0 as u64, "the deleted fluid is counted as backflow");
+    assert!(outside1 >= outside0, "fluid outside the ring was deleted ({outside0} -> {outside1})");
+}
