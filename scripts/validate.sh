@@ -2,7 +2,7 @@
 # Regenerates the validation studies and their charts into docs/studies/ (long: not part of the
 # tests). Usage: scripts/validate.sh [quick|wet|pump|all|STUDY_NAME] [--resume]
 #   quick  laminar flows, 2D dam break, 2D stability map           (~15 min on 2 cores)
-#   pump   the 2D pump's H-Q points and resolution study           (~1 h on 2 cores)
+#   pump   the 2D pump's H-Q points and resolution study           (~75 min on 2 cores)
 #   wet    the wet-bed dam breaks against Stoker                    (~45 min on 2 cores)
 #   all    quick + wet + pump + the Yeh & Petroff method study      (many hours on 2 cores)
 #   NAME   one study, launch_configs/studies/NAME.toml
@@ -22,8 +22,8 @@ cargo build --release -p pumpsph-solver --example study
 case "$mode" in
   quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
   wet) studies="stoker_2d wet_dambreak_2d" ;;
-  pump) studies="pump_2d_hq pump_2d_resolution" ;;
-  all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d wet_dambreak_2d pump_2d_hq pump_2d_resolution yeh_petroff_methods" ;;
+  pump) studies="pump_2d_hq pump_2d_resolution pump_2d_hq_5mm" ;;
+  all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d wet_dambreak_2d pump_2d_hq pump_2d_resolution pump_2d_hq_5mm yeh_petroff_methods" ;;
   *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME] [--resume]" >&2; exit 2; fi ;;
 esac
 prov="$out/PROVENANCE.md"
