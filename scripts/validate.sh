@@ -19,12 +19,13 @@ out=docs/studies
 # now: a long study can end after later commits.
 commit="$(git rev-parse --short HEAD)$(git diff --quiet -- . ":(exclude)$out" || echo ' (with local changes)')"
 cargo build --release -p pumpsph-solver --example study
+named=0
 case "$mode" in
   quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
   wet) studies="stoker_2d wet_dambreak_2d" ;;
   pump) studies="pump_2d_hq pump_2d_resolution pump_2d_hq_5mm" ;;
   all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d wet_dambreak_2d pump_2d_hq pump_2d_resolution pump_2d_hq_5mm yeh_petroff_methods" ;;
-  *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME] [--resume]" >&2; exit 2; fi ;;
+  *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; named=1; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME] [--resume]" >&2; exit 2; fi ;;
 esac
 prov="$out/PROVENANCE.md"
 mkdir -p "$out"
@@ -38,8 +39,14 @@ for s in $studies; do
   echo "== $s"
   bin=./target/release/examples/study
   made="$commit"
-  if [ ! -d "$out/$s.resume" ]; then
-    # A fresh start (with or without --resume: there is nothing to resume): pin this build.
+  if [ ! -d "$out/$s.resume" ] && [ ${#resume[@]} -gt 0 ] && [ "$named" = 1 ]; then
+    # One study named with --resume but no saved state (a new checkout: the states are
+    # git-ignored) would start afresh and rewrite its committed tables as it goes; say so
+    # instead. (The group modes start the studies without state afresh, as before.)
+    echo "error: --resume: no saved state $out/$s.resume/ for study $s (it is git-ignored, so a new checkout has none); run without --resume to start it afresh" >&2
+    exit 2
+  elif [ ! -d "$out/$s.resume" ]; then
+    # A fresh start: pin this build.
     mkdir -p "$pins"
     cp "$bin" "$pins/$s"
     echo "$commit" > "$pins/$s.commit"
