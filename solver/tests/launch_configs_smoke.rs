@@ -64,3 +64,42 @@ fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
         assert!((n - expect).abs() < 0.15 * expect, "dp {dp}: {n} fluid particles, expected about {expect:.0}");
     }
 }
+
+/// Every impeller given as a mesh in launch_configs/ turns with its blades swept back: for each
+/// moving body with mesh parts and an rpm profile, the blade sweep of its meshes
+/// (`TriMesh::blade_sweep`) about the body's axis, signed by the profile's top speed, is
+/// clearly positive. The paper's pump scene turned its impeller about -y until session 28,
+/// which runs DualSPHysics 13_Pump's backward-curved blades forward (sweep -0.92) and pushed
+/// the eye's water back out of the suction pipe. Scenes whose meshes are absent (../shared) are
+/// skipped, as in the smoke test.
+#[test]
+fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
+    use pumpsph_solver::bodies::BodyMotionKind;
+    use pumpsph_solver::geometry::mesh::TriMesh;
+    use pumpsph_solver::scene::PartSpec;
+    let mut files = Vec::new();
+    scene_files(&common::config(""), &mut files);
+    files.sort();
+    let mut checked = 0;
+    for f in &files {
+        let Ok(scene) = Scene::load(f) else { continue };
+        for b in &scene.bodies {
+            let Some(profile) = b.profile.as_ref().filter(|p| b.motion == BodyMotionKind::Moving && !p.rpm.is_empty()) else { continue };
+            let top = profile.rpm.iter().map(|r| r[1]).fold(0.0_f64, |m, r| if r.abs() > m.abs() { r } else { m });
+            for part in &b.parts {
+                let PartSpec::Mesh { path, scale, rotate_deg, translate, .. } = part else { continue };
+                let mesh = TriMesh::load(&scene.base_dir.join(path)).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+                let mesh = mesh.transformed(*scale, *rotate_deg, *translate);
+                let Some(sweep) = mesh.blade_sweep(b.center, b.axis) else { continue };
+                let sweep = sweep * top.signum();
+                println!("{}: body {} mesh {}: blade sweep {sweep:+.3} at {top} rpm", f.display(), b.name, path.display());
+                assert!(sweep > 0.5, "{}: body {}'s mesh {} turns its blades forward (sweep {sweep:+.3} for {top} rpm about {:?}): reverse the axis", f.display(), b.name, path.display(), b.axis);
+                checked += 1;
+            }
+        }
+    }
+    // Without ../shared there is no mesh impeller to check; with it, the paper's pump is one.
+    if std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/geometry/dualsphysics_pump/pump_moving.vtk").is_file() {
+        assert!(checked >= 1, "the paper's pump impeller was not checked");
+    }
+}
