@@ -69,9 +69,8 @@ fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
 /// moving body with mesh parts and an rpm profile, the blade sweep of its meshes
 /// (`TriMesh::blade_sweep`) about the body's axis, signed by the profile's top speed, is
 /// clearly positive. The paper's pump scene turned its impeller about -y until session 28,
-/// which runs DualSPHysics 13_Pump's backward-curved blades forward (sweep -0.92) and pushed
-/// the eye's water back out of the suction pipe. Scenes whose meshes are absent (../shared) are
-/// skipped, as in the smoke test.
+/// which runs DualSPHysics 13_Pump's backward-curved blades forward (sweep -0.92). Scenes whose
+/// meshes are absent (../shared) are skipped, as in the smoke test.
 #[test]
 fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
     use pumpsph_solver::bodies::BodyMotionKind;
