@@ -66,9 +66,10 @@ fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
 }
 
 /// Every impeller given as a mesh in launch_configs/ turns with its blades swept back: for each
-/// moving body with mesh parts and an rpm profile, the blade sweep of its meshes
-/// (`TriMesh::blade_sweep`) about the body's axis, signed by the profile's top speed, is
-/// clearly positive. The paper's pump scene turned its impeller about -y until session 28,
+/// moving body of a 3D scene with mesh parts and an rpm profile, the blade sweep of its meshes
+/// (`TriMesh::blade_sweep`) about the body's axis, signed by the profile's top speed, is not
+/// clearly negative; meshes with no clear sense (|sweep| < 0.5: paddles, stirrers) are not
+/// judged. The paper's pump scene turned its impeller about -y until session 28,
 /// which runs DualSPHysics 13_Pump's backward-curved blades forward (sweep -0.92). Scenes whose
 /// meshes are absent (../shared) are skipped, as in the smoke test.
 #[test]
@@ -82,6 +83,9 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
     let mut checked = 0;
     for f in &files {
         let Ok(scene) = Scene::load(f) else { continue };
+        if scene.scene.dimensions != 3 {
+            continue; // 2D meshes are sliced first; their bodies turn about +z of the slice
+        }
         for b in &scene.bodies {
             let Some(profile) = b.profile.as_ref().filter(|p| b.motion == BodyMotionKind::Moving && !p.rpm.is_empty()) else { continue };
             let top = profile.rpm.iter().map(|r| r[1]).fold(0.0_f64, |m, r| if r.abs() > m.abs() { r } else { m });
@@ -92,7 +96,10 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
                 let Some(sweep) = mesh.blade_sweep(b.center, b.axis) else { continue };
                 let sweep = sweep * top.signum();
                 println!("{}: body {} mesh {}: blade sweep {sweep:+.3} at {top} rpm", f.display(), b.name, path.display());
-                assert!(sweep > 0.5, "{}: body {}'s mesh {} turns its blades forward (sweep {sweep:+.3} for {top} rpm about {:?}): reverse the axis", f.display(), b.name, path.display(), b.axis);
+                if sweep.abs() < 0.5 {
+                    continue;
+                }
+                assert!(sweep > 0.0, "{}: body {}'s mesh {} turns its blades forward (sweep {sweep:+.3} for {top} rpm about {:?}): reverse the axis", f.display(), b.name, path.display(), b.axis);
                 checked += 1;
             }
         }

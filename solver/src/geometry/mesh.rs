@@ -230,12 +230,12 @@ impl TriMesh {
     /// back from the rotation as it goes out (backward-curved, the tip trailing the root) has
     /// `(n . e_r)(n . e_phi) > 0` on both faces, so +1 means every blade face is backward-curved
     /// for positive rpm and -1 forward-curved (the impeller turning the wrong way); shrouds
-    /// (axial normals) and hub or rim cylinders (radial normals) add nothing. `None` when
-    /// nothing in the mesh faces both radially and circumferentially (no blades), or `axis` is
-    /// zero.
+    /// (axial normals) and hub or rim cylinders (radial normals) add nothing, and a body
+    /// without a handed shape (a flat paddle, a cube) gives about 0. `None` when no triangle's
+    /// normal has both a radial and a circumferential part, or `axis` is zero.
     pub fn blade_sweep(&self, center: [f64; 3], axis: [f64; 3]) -> Option<f64> {
         let la = norm(axis);
-        if !(la > 0.0) {
+        if la == 0.0 || !la.is_finite() {
             return None;
         }
         let k = scale(axis, 1.0 / la);
@@ -1545,7 +1545,7 @@ pub(crate) mod tests {
     }
 
     /// Seven log-spiral blades (beta = 22 deg from the tangent) between r 0.05 and 0.16 about
-    /// the z axis, each a strip of quads `h` high: `lean` = -1 puts each tip behind its root for
+    /// the z axis, each a strip of quads 20 mm high: `lean` = -1 puts each tip behind its root for
     /// a counter-clockwise (positive about +z) rotation, backward-curved; +1 ahead of it.
     fn spiral_blades(lean: f64) -> TriMesh {
         let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
