@@ -75,8 +75,6 @@ fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
 #[test]
 fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
     use pumpsph_solver::bodies::BodyMotionKind;
-    use pumpsph_solver::geometry::mesh::TriMesh;
-    use pumpsph_solver::scene::PartSpec;
     let mut files = Vec::new();
     scene_files(&common::config(""), &mut files);
     files.sort();
@@ -89,17 +87,16 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
         for b in &scene.bodies {
             let Some(profile) = b.profile.as_ref().filter(|p| b.motion == BodyMotionKind::Moving && !p.rpm.is_empty()) else { continue };
             let top = profile.rpm.iter().map(|r| r[1]).fold(0.0_f64, |m, r| if r.abs() > m.abs() { r } else { m });
-            for part in &b.parts {
-                let PartSpec::Mesh { path, scale, rotate_deg, translate, .. } = part else { continue };
-                let mesh = TriMesh::load(&scene.base_dir.join(path)).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-                let mesh = mesh.transformed(*scale, *rotate_deg, *translate);
+            for (k, part) in b.parts.iter().enumerate() {
+                let Some(mesh) = part.placed_mesh(&scene.base_dir) else { continue };
+                let mesh = mesh.unwrap_or_else(|e| panic!("{}: {e}", f.display()));
                 let Some(sweep) = mesh.blade_sweep(b.center, b.axis) else { continue };
                 let sweep = sweep * top.signum();
-                println!("{}: body {} mesh {}: blade sweep {sweep:+.3} at {top} rpm", f.display(), b.name, path.display());
+                println!("{}: body {} part {k}: blade sweep {sweep:+.3} at {top} rpm", f.display(), b.name);
                 if sweep.abs() < 0.5 {
                     continue;
                 }
-                assert!(sweep > 0.0, "{}: body {}'s mesh {} turns its blades forward (sweep {sweep:+.3} for {top} rpm about {:?}): reverse the axis", f.display(), b.name, path.display(), b.axis);
+                assert!(sweep > 0.0, "{}: body {}'s mesh part {k} turns its blades forward (sweep {sweep:+.3} for {top} rpm about {:?}): reverse the axis", f.display(), b.name, b.axis);
                 checked += 1;
             }
         }

@@ -79,11 +79,9 @@ impl Scene {
                     _ => pm.impeller_nodes(lat),
                 }
             }
-            PartSpec::Mesh { path, scale, rotate_deg, translate, layers, slice_point, slice_normal, slice_x } => {
+            PartSpec::Mesh { layers, slice_point, slice_normal, slice_x, .. } => {
                 use crate::geometry::lattice as gl;
-                use crate::geometry::mesh::TriMesh;
-                let full = self.base_dir.join(path);
-                let mesh = TriMesh::load(&full)?.transformed(*scale, *rotate_deg, *translate);
+                let mesh = spec.placed_mesh(&self.base_dir).expect("a mesh part")?;
                 if lat.dim == 2 {
                     let field = format!("bodies[{body}].parts[{part}]");
                     let missing = |what: &str| SolverError::SceneValue {

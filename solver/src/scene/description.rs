@@ -333,6 +333,19 @@ pub enum PartSpec {
 }
 
 
+impl PartSpec {
+    /// A `mesh` part's triangles as the scene places them: the file at `path` relative to
+    /// `base_dir` (the scene's directory), scaled, rotated and translated. `None` for other
+    /// kinds of part.
+    ///
+    /// # Errors
+    /// The mesh file's read or parse error.
+    pub fn placed_mesh(&self, base_dir: &Path) -> Option<Result<crate::geometry::mesh::TriMesh>> {
+        let PartSpec::Mesh { path, scale, rotate_deg, translate, .. } = self else { return None };
+        Some(crate::geometry::mesh::TriMesh::load(&base_dir.join(path)).map(|m| m.transformed(*scale, *rotate_deg, *translate)))
+    }
+}
+
 /// `[[bodies]]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
