@@ -1,4 +1,4 @@
-//! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 6 mm, 400 then 800 rpm): the
+//! Coarse 2D pump (launch_configs/pump/pump_2d.toml at dp = 7 mm, 400 then 800 rpm): the
 //! impeller turns the right way, water goes from suction to discharge at a real rate (not a
 //! leak past a stalled loop), the fluid torque opposes the rotation, the head rises with the
 //! square of speed, and the closed-loop inlet keeps the fluid mass constant.
@@ -20,7 +20,11 @@ struct Window {
 #[test]
 fn coarse_pump_pumps() {
     let mut scene = common::scene("pump/pump_2d.toml");
-    scene.numerics.dp = 0.006;
+    // 7 mm, the coarsest spacing of the resolution study (VALIDATION.md section 5), to keep CI
+    // under 30 min: 113 s alone on 2 cores against 178 s at 6 mm, and 6 mm's 524 s in the CI of
+    // 2026-12-21 (AMD EPYC, sharing the cores with the other tests). The checks below hold at
+    // both spacings.
+    scene.numerics.dp = 0.007;
     // Sound speed for the highest tip speed of this test (800 rpm).
     scene.physics.speed_ref = std::f64::consts::PI * 0.319 * 800.0 / 60.0;
     let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
@@ -70,6 +74,7 @@ fn coarse_pump_pumps() {
     // With `ignore_fixed` and the loop started at the zones' 3 bar (session 26, this test,
     // 2026-12-21): 0.129 / 0.135 m2/s at 400 rpm (still accelerating) and 0.785 / 0.789 at
     // 800 rpm. Bounds: 0.05 and 0.35 m2/s, which the stalled plant fails by a factor of 8 to 20.
+    // At 7 mm (this test from 2026-12-21): 0.064 / 0.078 m2/s at 400 rpm, 0.674 / 0.726 at 800.
     for (x, rpm, least) in [(&w[0], 400.0, 0.05), (&w[1], 800.0, 0.35)] {
         assert!(
             x.q_suction > least && x.q_discharge > least,
@@ -84,7 +89,8 @@ fn coarse_pump_pumps() {
     // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with
     // `ignore_boundaries` (the stalled plant): 26.4 -> 114.8 kPa, ratio 4.35. With shifting
     // `full` (the scene before session 19) it is 17.4 and the test fails: that mode makes
-    // pressure without work (measured the same day). Tolerance: 2 to 6.
+    // pressure without work (measured the same day). At 7 mm (2026-12-21): 34.7 -> 123.3 kPa,
+    // ratio 3.55; fluid count 5 226 -> 5 267. Tolerance: 2 to 6.
     assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
 }

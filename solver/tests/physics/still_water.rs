@@ -1,7 +1,7 @@
 //! A water column at rest (2D and 3D) stays at rest and its bottom pressure settles to within
 //! 3 % of rho g (H - z) (Tait EOS, DBC walls, Fourtakas density diffusion).
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::scene::build;
 

@@ -1,7 +1,7 @@
 //! Coarse versions of the validation cases (minutes in CI): tolerances that a wrong
 //! implementation fails. The full studies are separate commands (see VALIDATION.md).
 
-mod common;
+use crate::common;
 
 use pumpsph_solver::study::{run_variant, Outcome, StudySpec};
 
