@@ -88,8 +88,11 @@ fn coarse_pump_pumps() {
     // the scene's shifting `ignore_fixed` from 3 bar: 41.4 -> 118.8 kPa, ratio 2.87, the 400
     // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with
     // `ignore_boundaries` (the stalled plant): 26.4 -> 114.8 kPa, ratio 4.35. With shifting
-    // `full` (the scene before session 19) it is 17.4 and the test fails: that mode makes
-    // pressure without work (measured the same day). At 7 mm (2026-12-21): 34.7 -> 123.3 kPa,
+    // `full` (the scene before session 19) it was 17.4 that day and the test failed: that mode
+    // makes pressure without work. With today's scene (started at 3 bar) `full` no longer
+    // fails here: ratio 2.24 at 6 mm and 2.62 at 7 mm, flows 0.26 / 0.27 and 0.19 / 0.22 m2/s
+    // at 400 rpm (measured 2026-12-21), so this test does not catch that fault any more (only
+    // the energy budgets of VALIDATION.md sections 5-6, not a test, showed it). At 7 mm (2026-12-21): 34.7 -> 123.3 kPa,
     // ratio 3.55; fluid count 5 226 -> 5 267. Tolerance: 2 to 6.
     assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
