@@ -318,14 +318,37 @@ fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, suppor
     }
 }
 
-/// Candidate rows of a cell in the fluid and in the boundary set.
-type CellRows<V> = (CellSpans<V>, CellSpans<V>);
+/// Candidate rows of the current cell in the fluid and (optionally) the boundary set, kept per
+/// thread and refilled in place when the particles' cell changes.
+struct CellCache<V> {
+    cell: Option<u32>,
+    fluid: CellSpans<V>,
+    bound: CellSpans<V>,
+}
+
+impl<V: VectorOps<Real>> CellCache<V> {
+    fn new() -> Self {
+        CellCache { cell: None, fluid: CellSpans::empty(), bound: CellSpans::empty() }
+    }
+
+    /// The rows of `cell`: the fluid rows that reach particles from index `after` on, and
+    /// the boundary rows if `with_bound`.
+    #[inline(always)]
+    fn update<D: Dim<V = V>>(&mut self, grid: &CellGrid, cell: u32, after: u32, with_bound: bool) {
+        if self.cell != Some(cell) {
+            self.cell = Some(cell);
+            grid.spans_into::<D>(cell, &grid.fluid_start, after, &mut self.fluid);
+            if with_bound {
+                grid.spans_into::<D>(cell, &grid.bound_start, 0, &mut self.bound);
+            }
+        }
+    }
+}
 
 /// Per-thread state of the fluid loop: the candidate rows of the current cell, those of the
 /// current particle, and the gather buffers.
 struct Scratch<D: Dim> {
-    cell: u32,
-    spans: Option<CellRows<D::V>>,
+    spans: CellCache<D::V>,
     rows_f: NeighbourRows<D::V>,
     rows_b: NeighbourRows<D::V>,
     buf: Vec<u32>,
@@ -334,7 +357,7 @@ struct Scratch<D: Dim> {
 
 impl<D: Dim> Scratch<D> {
     fn new() -> Self {
-        Scratch { cell: u32::MAX, spans: None, rows_f: NeighbourRows::empty(), rows_b: NeighbourRows::empty(), buf: Vec::new(), block: Block::default() }
+        Scratch { spans: CellCache::new(), rows_f: NeighbourRows::empty(), rows_b: NeighbourRows::empty(), buf: Vec::new(), block: Block::default() }
     }
 }
 
@@ -467,12 +490,9 @@ fn particle<D: Dim, K: Kernel, const SYM: bool, const TAYLOR: bool, const SHIFT:
     let Views { grid, fluid, press_f, inv_rho_f, xyz_f, .. } = v;
     let support2 = kernel.support() * kernel.support();
     let cell = grid.fluid_cell[a];
-    if scratch.cell != cell || scratch.spans.is_none() {
-        scratch.cell = cell;
-        let after = if SYM { grid.fluid_start[cell as usize] } else { 0 };
-        scratch.spans = Some((grid.spans::<D>(cell, &grid.fluid_start, after), grid.spans::<D>(cell, &grid.bound_start, 0)));
-    }
-    let Scratch { spans: Some((spans_f, spans_b)), rows_f, rows_b, buf, block, .. } = scratch else { return };
+    let after = if SYM { grid.fluid_start[cell as usize] } else { 0 };
+    scratch.spans.update::<D>(grid, cell, after, true);
+    let Scratch { spans: CellCache { fluid: spans_f, bound: spans_b, .. }, rows_f, rows_b, buf, block } = scratch;
     let pa = fluid.pos[a];
     grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows_f);
     grid.trim::<D>(spans_b, pa, &grid.bound_start, support2, rows_b);
@@ -676,14 +696,10 @@ fn for_each_boundary<D: Dim, T: Send>(
     f: impl Fn(usize, &mut T, Option<&NeighbourRows<D::V>>, &mut Vec<u32>) + Sync,
 ) {
     out.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<CellSpans<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
-        |cache, (a, o)| {
-            let cell = grid.bound_cell[a];
-            if cache.0 != cell || cache.1.is_none() {
-                cache.0 = cell;
-                cache.1 = Some(grid.spans::<D>(cell, &grid.fluid_start, 0));
-            }
-            let (Some(spans), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
+        || (CellCache::<D::V>::new(), NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
+        |(cache, rows, buf), (a, o)| {
+            cache.update::<D>(grid, grid.bound_cell[a], 0, false);
+            let spans = &cache.fluid;
             if spans.is_empty() {
                 f(a, o, None, buf);
             } else {
@@ -747,14 +763,10 @@ pub(crate) fn shift_continuity<D: Dim, K: Kernel>(
     let Views { grid, fluid, bound, xyz_f, xyz_b, body_zone, .. } = v;
     let support2 = kernel.support() * kernel.support();
     out_f.par_iter_mut().enumerate().with_min_len(256).for_each_init(
-        || (u32::MAX, None::<CellRows<D::V>>, NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
-        |cache, (a, o)| {
-            let cell = grid.fluid_cell[a];
-            if cache.0 != cell || cache.1.is_none() {
-                cache.0 = cell;
-                cache.1 = Some((grid.spans::<D>(cell, &grid.fluid_start, 0), grid.spans::<D>(cell, &grid.bound_start, 0)));
-            }
-            let (Some((spans_f, spans_b)), rows, buf) = (cache.1.as_ref(), &mut cache.2, &mut cache.3) else { return };
+        || (CellCache::<D::V>::new(), NeighbourRows::<D::V>::empty(), Vec::<u32>::new()),
+        |(cache, rows, buf), (a, o)| {
+            cache.update::<D>(grid, grid.fluid_cell[a], 0, true);
+            let (spans_f, spans_b) = (&cache.fluid, &cache.bound);
             let pa = fluid.pos[a];
             let sa = shift[a];
             grid.trim::<D>(spans_f, pa, &grid.fluid_start, support2, rows);

@@ -74,6 +74,13 @@ pub struct CellSpans<V> {
     origin: [f32; 3],
 }
 
+impl<V: VectorOps<Real>> CellSpans<V> {
+    /// No rows yet: a table for [`CellGrid::spans_into`] to fill.
+    pub fn empty() -> Self {
+        CellSpans { spans: [Span::default(); MAX_RANGES], shifts: [V::ZERO; MAX_RANGES], len: 0, origin: [0.0; 3] }
+    }
+}
+
 impl<V> CellSpans<V> {
     /// No candidate rows at all (nothing of the set near this cell).
     pub fn is_empty(&self) -> bool {
@@ -336,7 +343,17 @@ impl CellGrid {
     /// first particle, which drops the half of the rows that only hold pairs it evaluates from
     /// the other side).
     pub fn spans<D: Dim>(&self, c: u32, start: &[u32], after: u32) -> CellSpans<D::V> {
-        let mut out = CellSpans { spans: [Span::default(); MAX_RANGES], shifts: [D::V::ZERO; MAX_RANGES], len: 0, origin: [0.0; 3] };
+        let mut out = CellSpans::empty();
+        self.spans_into::<D>(c, start, after, &mut out);
+        out
+    }
+
+    /// [`CellGrid::spans`] written over `out`, which the loops keep per thread and refill when
+    /// the cell changes: building the table afresh zeroed and moved two 125-entry arrays per
+    /// cell, which cost 17 % of a 2D run's time (cells hold two particles there).
+    #[inline]
+    pub fn spans_into<D: Dim>(&self, c: u32, start: &[u32], after: u32, out: &mut CellSpans<D::V>) {
+        out.len = 0;
         let cc = self.coords(c);
         for (k, o) in out.origin.iter_mut().enumerate().take(D::D) {
             *o = (self.anchor[k] + (self.lo[k] + cc[k]) as f64 * self.cell_size[k]) as f32;
@@ -349,7 +366,6 @@ impl CellGrid {
                 out.len += 1;
             }
         });
-        out
     }
 
     /// The candidate ranges of a particle at `p` in the cell of `spans`: only cells whose
