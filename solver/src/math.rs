@@ -14,6 +14,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
+use crate::error::Result;
+use crate::simulation::{Simulation, StepInfo};
+
 /// The floating-point type of particle data.
 pub type Real = f32;
 
@@ -186,6 +189,15 @@ pub trait Dim: Copy + Clone + Send + Sync + Debug + Default + 'static {
         let a = v.to3();
         Self::P::from3([a[0] as f64, a[1] as f64, a[2] as f64])
     }
+    /// [`Simulation::step`] in this dimension. The two impls are plain functions, so the
+    /// time-step pipeline is compiled once, here, per dimension: a crate that calls
+    /// `Simulation::<D2>::step` links to it. Generic, it was instantiated again in every such
+    /// crate (optimised builds share no generics), which made the physics tests' binary
+    /// take as long to compile as the library.
+    fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo>;
+    /// The force and rate evaluation of one step (what [`Simulation::evaluate_rates`] runs
+    /// alone), compiled once per dimension for the same reason.
+    fn interact_sim(sim: &mut Simulation<Self>) -> Result<()>;
 }
 
 /// Two dimensions (x, y); gravity and everything else lives in the x-y plane.
@@ -201,6 +213,14 @@ impl Dim for D2 {
     type V = glam::Vec2;
     type P = glam::DVec2;
     type T = Sym2;
+    #[inline(never)]
+    fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo> {
+        sim.step_impl()
+    }
+    #[inline(never)]
+    fn interact_sim(sim: &mut Simulation<Self>) -> Result<()> {
+        sim.interact_impl()
+    }
     #[inline(always)]
     fn sym_outer(dv: glam::Vec2, g: glam::Vec2) -> Sym2 {
         Sym2([dv.x * g.x, 0.5 * (dv.x * g.y + dv.y * g.x), dv.y * g.y])
@@ -212,6 +232,14 @@ impl Dim for D3 {
     type V = glam::Vec3;
     type P = glam::DVec3;
     type T = Sym3;
+    #[inline(never)]
+    fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo> {
+        sim.step_impl()
+    }
+    #[inline(never)]
+    fn interact_sim(sim: &mut Simulation<Self>) -> Result<()> {
+        sim.interact_impl()
+    }
     #[inline(always)]
     fn sym_outer(dv: glam::Vec3, g: glam::Vec3) -> Sym3 {
         Sym3([

@@ -403,6 +403,11 @@ impl<D: Dim> Simulation<D> {
 
     /// Advance one time step.
     pub fn step(&mut self) -> Result<StepInfo> {
+        D::step_sim(self)
+    }
+
+    /// [`Simulation::step`], reached through [`Dim::step_sim`].
+    pub(crate) fn step_impl(&mut self) -> Result<StepInfo> {
         if self.fluid.is_empty() {
             return Err(self.fail(FailureKind::NoFluid));
         }
@@ -496,6 +501,11 @@ impl<D: Dim> Simulation<D> {
 
     /// Set moving boundary velocities from their bodies, compute pressures, run both loops.
     fn interact(&mut self) -> Result<()> {
+        D::interact_sim(self)
+    }
+
+    /// [`Simulation::interact`], reached through [`Dim::interact_sim`].
+    pub(crate) fn interact_impl(&mut self) -> Result<()> {
         self.build_grid()?;
         let t0 = Instant::now();
         // Prescribed boundary velocities (the commanded motion applies from this step on).
