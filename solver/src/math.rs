@@ -208,19 +208,27 @@ pub struct D2;
 #[derive(Clone, Copy, Debug, Default)]
 pub struct D3;
 
+/// The bodies of [`Dim::step_sim`] and [`Dim::interact_sim`], written into each dimension's
+/// impl: a default method would be generic again.
+macro_rules! compiled_here {
+    () => {
+        #[inline(never)]
+        fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo> {
+            sim.step_impl()
+        }
+        #[inline(never)]
+        fn interact_sim(sim: &mut Simulation<Self>) -> Result<()> {
+            sim.interact_impl()
+        }
+    };
+}
+
 impl Dim for D2 {
     const D: usize = 2;
     type V = glam::Vec2;
     type P = glam::DVec2;
     type T = Sym2;
-    #[inline(never)]
-    fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo> {
-        sim.step_impl()
-    }
-    #[inline(never)]
-    fn interact_sim(sim: &mut Simulation<Self>) -> Result<()> {
-        sim.interact_impl()
-    }
+    compiled_here!();
     #[inline(always)]
     fn sym_outer(dv: glam::Vec2, g: glam::Vec2) -> Sym2 {
         Sym2([dv.x * g.x, 0.5 * (dv.x * g.y + dv.y * g.x), dv.y * g.y])
@@ -232,14 +240,7 @@ impl Dim for D3 {
     type V = glam::Vec3;
     type P = glam::DVec3;
     type T = Sym3;
-    #[inline(never)]
-    fn step_sim(sim: &mut Simulation<Self>) -> Result<StepInfo> {
-        sim.step_impl()
-    }
-    #[inline(never)]
-    fn interact_sim(sim: &mut Simulation<Self>) -> Result<()> {
-        sim.interact_impl()
-    }
+    compiled_here!();
     #[inline(always)]
     fn sym_outer(dv: glam::Vec3, g: glam::Vec3) -> Sym3 {
         Sym3([
