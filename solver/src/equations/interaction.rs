@@ -721,20 +721,23 @@ pub(crate) fn ghost_velocities<D: Dim, K: Kernel>(
     out: &mut [D::V],
 ) {
     let support2 = kernel.support() * kernel.support();
-    out.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, o)| {
-        let rows = grid.rows::<D>(grid.bound_cell[a], &grid.fluid_start);
+    // The trimmed rows hold the same candidates in the same order minus cells out of reach,
+    // so the sums are those of the untrimmed rows to the bit.
+    for_each_boundary::<D, _>(grid, &bound.pos, support2, out, |a, o, rows, _| {
         let pa = bound.pos[a];
         let mut sw = 0.0;
         let mut sv = D::V::ZERO;
-        for r in 0..rows.len {
-            let (s, e) = rows.ranges[r];
-            let shift = rows.shifts[r];
-            for b in s as usize..e as usize {
-                let r2 = (pa - (fluid.pos[b] + shift)).length_squared();
-                if r2 < support2 {
-                    let w = kernel.w(r2.sqrt());
-                    sw += w;
-                    sv += fluid.vel[b] * w;
+        if let Some(rows) = rows {
+            for r in 0..rows.len {
+                let (s, e) = rows.ranges[r];
+                let shift = rows.shifts[r];
+                for b in s as usize..e as usize {
+                    let r2 = (pa - (fluid.pos[b] + shift)).length_squared();
+                    if r2 < support2 {
+                        let w = kernel.w(r2.sqrt());
+                        sw += w;
+                        sv += fluid.vel[b] * w;
+                    }
                 }
             }
         }
