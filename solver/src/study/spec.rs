@@ -242,6 +242,11 @@ fn set_path(node: &mut toml::Value, parts: &[&str], value: &toml::Value) -> std:
         toml::Value::Array(a) => {
             let idx: usize = first.parse().map_err(|_| "array elements are addressed by index".to_string())?;
             let len = a.len();
+            // One past the end appends a whole element (a study adds a body or a probe).
+            if idx == len && rest.is_empty() {
+                a.push(value.clone());
+                return Ok(());
+            }
             let slot = a.get_mut(idx).ok_or_else(|| format!("index {idx} out of range (length {len})"))?;
             set_path(slot, rest, value)
         }
@@ -261,6 +266,12 @@ mod tests {
         assert_eq!(t["numerics"]["dp"].as_float(), Some(0.5));
         assert_eq!(t["bodies"][1]["name"].as_str(), Some("c"));
         assert_eq!(t["physics"]["viscosity"]["model"].as_str(), Some("laminar"));
+        let add: toml::Table = toml::from_str("\"bodies.2\" = { name = \"d\" }").expect("toml");
+        apply_overrides(&mut t, &add, "x.toml").expect("append");
+        assert_eq!(t["bodies"].as_array().map(Vec::len), Some(3));
+        assert_eq!(t["bodies"][2]["name"].as_str(), Some("d"));
+        let gap: toml::Table = toml::from_str("\"bodies.4\" = { name = \"e\" }").expect("toml");
+        assert!(apply_overrides(&mut t, &gap, "x.toml").is_err(), "only one past the end appends");
         let bad: toml::Table = toml::from_str("\"bodies.7.name\" = \"z\"").expect("toml");
         let e = apply_overrides(&mut t, &bad, "x.toml").expect_err("out of range");
         assert!(e.to_string().contains("bodies.7.name"), "{e}");
