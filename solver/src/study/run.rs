@@ -340,7 +340,9 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
         records.push(rec);
         write_tables(out, &spec, &records)?;
     }
-    let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), Path::new("."))?).primary;
+    // Relative paths in the scene (meshes) are the scene file's, as for the runs.
+    let scene_dir = scene_path.parent().unwrap_or(Path::new("."));
+    let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), scene_dir)?).primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     if !records.iter().any(|r| matches!(r.outcome, Outcome::Stopped { .. })) {
         missing_is_ok(std::fs::remove_dir_all(&dir), &dir)?;
@@ -780,6 +782,52 @@ mod tests {
         assert!(csv.lines().nth(1).is_some_and(|row| row.contains("first")), "{csv}");
         let md = std::fs::read_to_string(out.join("partial.md")).expect("the first run's markdown");
         assert!(md.contains("| first |") && !md.contains("second"), "{md}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_study_of_a_scene_with_a_mesh_beside_it_finishes_with_its_charts() {
+        // The scene and its mesh in one directory, the study in another, neither the working
+        // directory: the mesh path is the scene's (the charts once resolved it from ".").
+        let dir = std::env::temp_dir().join(format!("pumpsph-mesh-study-{}", std::process::id()));
+        let (scenes, studies) = (dir.join("scenes"), dir.join("studies"));
+        std::fs::create_dir_all(&scenes).expect("a temporary directory");
+        std::fs::create_dir_all(&studies).expect("a temporary directory");
+        // A closed 4 cm cube outside the tank, as ASCII STL (two triangles per face).
+        let (lo, hi) = ([0.24, 0.24, 0.0], [0.28, 0.28, 0.04]);
+        let corner = |i: usize| [if i & 1 == 0 { lo[0] } else { hi[0] }, if i & 2 == 0 { lo[1] } else { hi[1] }, if i & 4 == 0 { lo[2] } else { hi[2] }];
+        let faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let mut stl = String::from("solid cube\n");
+        for f in faces {
+            for tri in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
+                stl.push_str("facet normal 0 0 0\nouter loop\n");
+                for v in tri.map(corner) {
+                    stl.push_str(&format!("vertex {} {} {}\n", v[0], v[1], v[2]));
+                }
+                stl.push_str("endloop\nendfacet\n");
+            }
+        }
+        stl.push_str("endsolid cube\n");
+        std::fs::write(scenes.join("cube.stl"), stl).expect("the mesh");
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/still_water_3d.toml");
+        let text = std::fs::read_to_string(&base).expect("the base scene").replacen(
+            "[[fluid]]",
+            "[[bodies]]\nname = \"cube\"\nmotion = \"fixed\"\nparts = [{ kind = \"mesh\", path = \"cube.stl\" }]\n\n[[fluid]]",
+            1,
+        );
+        std::fs::write(scenes.join("tank.toml"), text).expect("the scene");
+        let study = "[study]\nname = \"mesh\"\nscene = \"../scenes/tank.toml\"\ndescription = \"one step\"\nend_time = 0.0005\n\
+                     sample_every = 0.0005\nmax_wall_s = 60.0\n[case]\nkind = \"none\"\n\
+                     [[axes]]\nname = \"run\"\nvalues = [{ label = \"only\", set = {} }]\n";
+        let path = studies.join("mesh.toml");
+        std::fs::write(&path, study).expect("the study file");
+        let out = dir.join("out");
+        let records = run_study(&path, &out, StudyOptions::default(), |_| {}).expect("the study, charts included");
+        assert_eq!(records.len(), 1);
+        assert!(records[0].particles > 0 && records[0].steps > 0, "{:?}", records[0].outcome);
+        assert!(out.join("mesh_stability.svg").exists(), "the charts were drawn");
+        let spec = StudySpec::load(&path).expect("the study file");
+        assert!(!resume_dir(&out, &spec).exists(), "a finished study keeps no resume state");
         std::fs::remove_dir_all(&dir).ok();
     }
 }
