@@ -321,25 +321,30 @@ fn collect_d<D: Dim>(pa: D::V, shift: D::V, xyz: &Coords, s: u32, e: u32, suppor
 /// Candidate rows of the current cell in the fluid and (optionally) the boundary set, kept per
 /// thread and refilled in place when the particles' cell changes.
 struct CellCache<V> {
-    cell: Option<u32>,
+    /// What the tables hold: (cell, after, with_bound) of the last fill.
+    key: Option<(u32, u32, bool)>,
     fluid: CellSpans<V>,
     bound: CellSpans<V>,
 }
 
 impl<V: VectorOps<Real>> CellCache<V> {
     fn new() -> Self {
-        CellCache { cell: None, fluid: CellSpans::empty(), bound: CellSpans::empty() }
+        CellCache { key: None, fluid: CellSpans::empty(), bound: CellSpans::empty() }
     }
 
     /// The rows of `cell`: the fluid rows that reach particles from index `after` on, and
-    /// the boundary rows if `with_bound`.
+    /// the boundary rows if `with_bound` (else `bound` is left empty). The tables are
+    /// refilled whenever any of the three changes, so a cache may be used with any of them.
     #[inline(always)]
     fn update<D: Dim<V = V>>(&mut self, grid: &CellGrid, cell: u32, after: u32, with_bound: bool) {
-        if self.cell != Some(cell) {
-            self.cell = Some(cell);
+        let key = (cell, after, with_bound);
+        if self.key != Some(key) {
+            self.key = Some(key);
             grid.spans_into::<D>(cell, &grid.fluid_start, after, &mut self.fluid);
             if with_bound {
                 grid.spans_into::<D>(cell, &grid.bound_start, 0, &mut self.bound);
+            } else {
+                self.bound.clear();
             }
         }
     }
@@ -815,4 +820,34 @@ fn neighbour_sum<D: Dim, K: Kernel>(
         }
     }
     acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::D2;
+    use crate::neighbours::Periodicity;
+    use glam::Vec2;
+
+    /// A cache first filled without the boundary rows and then asked for them for the same
+    /// cell fills them (it once kept the empty table: the cache was keyed by the cell alone).
+    #[test]
+    fn a_cell_cache_refills_when_asked_for_the_boundary_rows_of_the_same_cell() {
+        let per = Periodicity::default();
+        let mut g = CellGrid::plan(2, 0.1, [0.0; 3], [1.0, 1.0, 0.0], &per).expect("plan");
+        let fluid: Vec<Vec2> = (0..10).map(|i| Vec2::new(0.5 + 0.01 * i as f32, 0.5)).collect();
+        let bound: Vec<Vec2> = (0..10).map(|i| Vec2::new(0.5 + 0.01 * i as f32, 0.47)).collect();
+        let (_, cells, start, _) = g.sort_set(&fluid, 2);
+        (g.fluid_cell, g.fluid_start) = (cells, start);
+        let (_, cells, start, _) = g.sort_set(&bound, 2);
+        (g.bound_cell, g.bound_start) = (cells, start);
+        let cell = g.fluid_cell[0];
+        let mut cache = CellCache::<Vec2>::new();
+        cache.update::<D2>(&g, cell, 0, false);
+        assert!(!cache.fluid.is_empty() && cache.bound.is_empty());
+        cache.update::<D2>(&g, cell, 0, true);
+        assert!(!cache.bound.is_empty(), "the boundary rows of the same cell were not filled");
+        cache.update::<D2>(&g, cell, 0, false);
+        assert!(cache.bound.is_empty(), "rows asked not to be filled are left empty");
+    }
 }

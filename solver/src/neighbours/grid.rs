@@ -86,6 +86,11 @@ impl<V> CellSpans<V> {
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
+
+    /// No rows (the table's storage is kept, not zeroed).
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
 }
 
 /// The cell grid of one step: window, cell starts of both particle sets.
