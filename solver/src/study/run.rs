@@ -793,26 +793,14 @@ mod tests {
         let (scenes, studies) = (dir.join("scenes"), dir.join("studies"));
         std::fs::create_dir_all(&scenes).expect("a temporary directory");
         std::fs::create_dir_all(&studies).expect("a temporary directory");
-        // A closed 4 cm cube outside the tank, as ASCII STL (two triangles per face).
-        let (lo, hi) = ([0.24, 0.24, 0.0], [0.28, 0.28, 0.04]);
-        let corner = |i: usize| [if i & 1 == 0 { lo[0] } else { hi[0] }, if i & 2 == 0 { lo[1] } else { hi[1] }, if i & 4 == 0 { lo[2] } else { hi[2] }];
-        let faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-        let mut stl = String::from("solid cube\n");
-        for f in faces {
-            for tri in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-                stl.push_str("facet normal 0 0 0\nouter loop\n");
-                for v in tri.map(corner) {
-                    stl.push_str(&format!("vertex {} {} {}\n", v[0], v[1], v[2]));
-                }
-                stl.push_str("endloop\nendfacet\n");
-            }
-        }
-        stl.push_str("endsolid cube\n");
+        // The mesh tests' unit cube as ASCII STL, placed by the part as a 4 cm cube outside
+        // the tank.
+        let stl = crate::geometry::mesh::tests::ascii_stl(&crate::geometry::mesh::tests::cube());
         std::fs::write(scenes.join("cube.stl"), stl).expect("the mesh");
         let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/still_water_3d.toml");
         let text = std::fs::read_to_string(&base).expect("the base scene").replacen(
             "[[fluid]]",
-            "[[bodies]]\nname = \"cube\"\nmotion = \"fixed\"\nparts = [{ kind = \"mesh\", path = \"cube.stl\" }]\n\n[[fluid]]",
+            "[[bodies]]\nname = \"cube\"\nmotion = \"fixed\"\nparts = [{ kind = \"mesh\", path = \"cube.stl\", scale = 0.04, translate = [0.24, 0.24, 0.0] }]\n\n[[fluid]]",
             1,
         );
         std::fs::write(scenes.join("tank.toml"), text).expect("the scene");
