@@ -9,6 +9,8 @@
 //! `--peek` runs nothing: it reads that directory (while the study runs, or after it stopped)
 //! and prints each finished run's record and each unfinished run's measures as if it ended at
 //! its last saved state, writing them to `DIR/<name>.resume/peek.csv`, `.md`, `_series.csv`.
+//! `--check` runs nothing: it applies every variant's overrides and checks the scenes and the
+//! case against them, as the study does at its start, and lists the variants.
 //! `--combine COMBINE.toml` runs nothing either: it puts the finished runs of several studies'
 //! CSV tables into one table and one set of error charts in DIR (see `study::combine_studies`).
 
@@ -16,7 +18,7 @@ use std::path::PathBuf;
 
 use pumpsph_solver::study::{Progress, RunRecord, StudyOptions};
 
-const USAGE: &str = "usage: study STUDY.toml [--out DIR] [--resume | --peek]\n       study --combine COMBINE.toml [--out DIR]";
+const USAGE: &str = "usage: study STUDY.toml [--out DIR] [--resume | --peek | --check]\n       study --combine COMBINE.toml [--out DIR]";
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -25,6 +27,7 @@ fn main() {
     let mut opts = StudyOptions::default();
     let mut peek = false;
     let mut combine = false;
+    let mut check = false;
     while let Some(a) = args.next() {
         match a.as_str() {
             "--out" => match args.next() {
@@ -37,6 +40,7 @@ fn main() {
             "--resume" => opts.resume = true,
             "--peek" => peek = true,
             "--combine" => combine = true,
+            "--check" => check = true,
             "-h" | "--help" => {
                 println!("{USAGE}");
                 return;
@@ -57,6 +61,25 @@ fn main() {
             Ok(runs) => {
                 runs.iter().for_each(|r| print_record(&format!("{}: ", r.study), &r.record));
                 println!("{} runs combined; results in {}", runs.len(), out.display());
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::exit(2);
+            }
+        }
+        return;
+    }
+    if check {
+        if peek || opts.resume || combine {
+            eprintln!("--check runs nothing: it takes none of --peek, --resume and --combine");
+            std::process::exit(2);
+        }
+        match pumpsph_solver::study::check_study(&study) {
+            Ok(variants) => {
+                for (i, (labels, scene)) in variants.iter().enumerate() {
+                    println!("[{}/{}] {:<40} {}D, dp {} m", i + 1, variants.len(), labels.join(" / "), scene.scene.dimensions, scene.numerics.dp);
+                }
+                println!("{}: {} variants, each resolves and suits the case", study.display(), variants.len());
             }
             Err(e) => {
                 eprintln!("error: {e}");

@@ -129,3 +129,28 @@ fn every_combined_study_matches_its_committed_table() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Every study file (`launch_configs/studies/*.toml`) resolves: each variant's overrides reach
+/// fields of its scene, the scenes pass their checks, and the case finds what it measures
+/// (sections, bodies, probes, a window inside the run). A study otherwise finds a bad `set`
+/// path or a window past its end only when it starts, perhaps hours into a batch.
+#[test]
+fn every_study_file_resolves_every_variant() {
+    let dir = common::config("studies");
+    let mut files: Vec<_> = std::fs::read_dir(&dir).expect("launch_configs/studies").flatten().map(|e| e.path()).collect();
+    files.retain(|p| p.extension().is_some_and(|x| x == "toml"));
+    files.sort();
+    assert!(files.len() >= 10, "expected the shipped studies, found {files:?}");
+    let mut variants = 0;
+    for f in &files {
+        match pumpsph_solver::study::check_study(f) {
+            Ok(v) => variants += v.len(),
+            // The paper's pump geometry lives in ../shared, which a checkout need not have.
+            Err(e) if e.to_string().contains("shared/data/geometry") && e.to_string().contains("file not found") => {
+                println!("skipping {}: {e}", f.display());
+            }
+            Err(e) => panic!("{}: {e}", f.display()),
+        }
+    }
+    println!("{} study files, {variants} variants", files.len());
+}

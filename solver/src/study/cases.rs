@@ -329,19 +329,34 @@ impl Evaluator {
         Ok(())
     }
 
-    /// What the case needs but the scene lacks (a named section or body), if anything.
-    pub fn missing_inputs(&self, scene: &Scene) -> Option<String> {
-        if let Case::Pump { suction, discharge, shaft, .. } = &self.case {
-            for s in [suction, discharge] {
-                if !scene.sections.iter().any(|x| &x.name == s) {
-                    return Some(format!("the scene has no section named \"{s}\" (case.suction / case.discharge)"));
+    /// What the case needs but the scene lacks (a named section or body, a probe), or a
+    /// window that the run, ending at `end_time` (s), would not cover, if anything. A study
+    /// checks every variant with it before it runs any, so that a case that would score
+    /// nothing fails at the start, not after hours.
+    pub fn missing_inputs(&self, scene: &Scene, end_time: f64) -> Option<String> {
+        let window = |w: &[f64; 2], field: &str| {
+            (!(w[0].is_finite() && w[1].is_finite() && 0.0 <= w[0] && w[0] < w[1] && w[1] <= end_time)).then(|| {
+                format!("case.{field} = [{}, {}] must satisfy 0 <= t0 < t1 <= the run's end time ({end_time} s)", w[0], w[1])
+            })
+        };
+        let body = |name: &str, field: &str| {
+            (!scene.bodies.iter().any(|b| b.name == name)).then(|| format!("the scene has no body named \"{name}\" (case.{field})"))
+        };
+        let probe = |what: &str| scene.probes.is_empty().then(|| format!("the case reads {what} at the scene's first probe, and the scene has no [[probes]]"));
+        match &self.case {
+            Case::Pump { suction, discharge, shaft, window: w, .. } => {
+                for s in [suction, discharge] {
+                    if !scene.sections.iter().any(|x| &x.name == s) {
+                        return Some(format!("the scene has no section named \"{s}\" (case.suction / case.discharge)"));
+                    }
                 }
+                body(shaft, "shaft").or_else(|| window(w, "window"))
             }
-            if !scene.bodies.iter().any(|b| &b.name == shaft) {
-                return Some(format!("the scene has no body named \"{shaft}\" (case.shaft)"));
-            }
+            Case::YehPetroff { body: b, .. } => body(b, "body").or_else(|| probe("the horizontal velocity")),
+            Case::StillWater { .. } => probe("the pressure"),
+            Case::WetDambreak2d { window: w, .. } => window(w, "window"),
+            _ => None,
         }
-        None
     }
 
     fn profile_l2(&self, sim: &dyn DynSimulation) -> f64 {

@@ -181,11 +181,12 @@ pub fn run_variant_resumable(
     resume: Option<&RunResume>,
     tick: &mut dyn FnMut(Tick),
 ) -> Result<RunRecord> {
-    let mut sim = build(scene)?;
+    let end = spec.study.end_time.unwrap_or(scene.run.end_time);
     let mut eval = Evaluator::new(&spec.case, scene);
-    if let Some(missing) = eval.missing_inputs(scene) {
+    if let Some(missing) = eval.missing_inputs(scene, end) {
         return Err(SolverError::InvalidArgument(format!("study case: {missing}")));
     }
+    let mut sim = build(scene)?;
     let mut c = Counters { particles: (sim.fluid_count() + sim.boundary_count()) as u64, ..Counters::default() };
     let saved = match resume.filter(|r| r.restore) {
         Some(r) => r.load_state()?.map(|s| (r, s)),
@@ -206,7 +207,6 @@ pub fn run_variant_resumable(
         sim.write_checkpoint(&mut ck).map_err(|e| SolverError::io(&r.state, e))?;
         r.save_state(c, &ev.0, &ck)
     };
-    let end = spec.study.end_time.unwrap_or(scene.run.end_time);
     let t0 = Instant::now();
     let wall0 = c.wall_s;
     let mut outcome = None;
@@ -351,6 +351,17 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
 }
 
 
+/// Check a study file without running it: read it and its base scene, apply every variant's
+/// overrides and check the resulting scene and the case against it (named sections, bodies
+/// and probes, a window inside the run) as [`run_study`] does at its start. Returns each
+/// variant's labels and scene, in the study's order. Mesh files are read as the scene
+/// checks read them; no particles are built.
+pub fn check_study(path: &Path) -> Result<Vec<(Vec<String>, Scene)>> {
+    let spec = StudySpec::load(path)?;
+    let (_, scene_path, base) = base_scene(&spec)?;
+    Ok(prepared_variants(&spec, &scene_path, &base, Path::new(""), false)?.into_iter().map(|p| (p.labels, p.scene)).collect())
+}
+
 /// The study's base scene: its text, its path and its table.
 fn base_scene(spec: &StudySpec) -> Result<(String, PathBuf, toml::Table)> {
     let scene_path = spec.base_dir.join(&spec.study.scene);
@@ -381,6 +392,10 @@ fn prepared_variants(spec: &StudySpec, scene_path: &Path, base: &toml::Table, di
             let file = format!("{} [{}]", scene_path.display(), labels.join(", "));
             apply_overrides(&mut table, &set, &file)?;
             let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
+            let end = spec.study.end_time.unwrap_or(scene.run.end_time);
+            if let Some(missing) = Evaluator::new(&spec.case, &scene).missing_inputs(&scene, end) {
+                return Err(SolverError::InvalidArgument(format!("study `{}`, scene {file}: {missing}", spec.study.name)));
+            }
             let resume = RunResume::new(dir, i + 1, fingerprint(spec, &table) ^ build_id, spec.study.checkpoint_wall_s, restore);
             Ok(Prepared { index: i + 1, labels, dp, scene, resume })
         })
@@ -816,6 +831,38 @@ mod tests {
         assert!(out.join("mesh_stability.svg").exists(), "the charts were drawn");
         let spec = StudySpec::load(&path).expect("the study file");
         assert!(!resume_dir(&out, &spec).exists(), "a finished study keeps no resume state");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_study_whose_case_cannot_score_its_scene_fails_before_any_run() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-check-study-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a temporary directory");
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation");
+        let wet = configs.join("wet_dambreak_2d.toml");
+        let dry = configs.join("dambreak_2d.toml");
+        // (scene, case, what the error must name); the second variant is the bad one only
+        // where the case is right for the first.
+        let cases = [
+            (&wet, "kind = \"wet_dambreak2d\"\ngate_x = 0.4\nh0 = 0.3\nh1 = 0.01\nwindow = [0.05, 9.0]", "case.window"),
+            (&dry, "kind = \"pump\"\nsuction = \"suction\"\ndischarge = \"discharge\"\nshaft = \"impeller\"\nwindow = [0.0, 0.1]", "no section named \"suction\""),
+            (&dry, "kind = \"yeh_petroff\"\nbody = \"column\"", "no body named \"column\""),
+        ];
+        for (scene, case, named) in cases {
+            let study = format!(
+                "[study]\nname = \"check\"\nscene = '{}'\nend_time = 0.2\nmax_wall_s = 60.0\n[case]\n{case}\n\
+                 [[axes]]\nname = \"run\"\nvalues = [{{ label = \"only\", set = {{}} }}]\n",
+                scene.display()
+            );
+            let path = dir.join("check.toml");
+            std::fs::write(&path, study).expect("the study file");
+            let e = check_study(&path).expect_err("a case the scene cannot serve").to_string();
+            assert!(e.contains(named) && e.contains("study `check`") && e.contains("[only]"), "{e}");
+            let out = dir.join("out");
+            let e = run_study(&path, &out, StudyOptions::default(), |_| {}).expect_err("no run starts").to_string();
+            assert!(e.contains(named), "{e}");
+            assert!(!out.join("check.csv").exists(), "no run was recorded");
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }
