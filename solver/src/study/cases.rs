@@ -71,9 +71,15 @@ pub enum Case {
         /// stay inside the tank and ahead of any reflection.
         window: [f64; 2],
         /// Also report when the front first reaches this distance from the gate (m), and when
-        /// Stoker's bore does.
+        /// Stoker's bore does, and when the toe does.
         #[serde(default)]
         arrival_at: Option<f64>,
+        /// The toe is the downstream edge of the last column deeper than this (m); default
+        /// twice the bed depth `h1`. A bore shallower than Stoker's (behind a gate lifted at
+        /// a finite speed) reaches the front's depth, half-way to Stoker's plateau, late or
+        /// never: the toe times its arrival instead.
+        #[serde(default)]
+        toe_depth: Option<f64>,
     },
     /// 3D dam break on a column (Yeh & Petroff): horizontal force on `body` and horizontal
     /// velocity at the first probe, with the paper's N and M.
@@ -136,11 +142,13 @@ pub struct PumpCatalogue {
     pub efficiency: f64,
 }
 
-/// The bore front (m downstream of the gate) and the mean depth of the middle half of the
-/// plateau that Stoker's solution puts at time `t`, from 2D fluid positions: the depth of a
-/// column one spacing wide is its particle count times `dp`, and the front is the downstream
-/// edge of the last column deeper than half-way between the bed and the plateau.
-pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &Stoker, t: f64) -> (f64, f64) {
+/// The bore front (m downstream of the gate), the mean depth of the middle half of the
+/// plateau that Stoker's solution puts at time `t`, and the toe (m downstream of the gate),
+/// from 2D fluid positions: the depth of a column one spacing wide is its particle count
+/// times `dp`, the front is the downstream edge of the last column deeper than half-way
+/// between the bed and the plateau, and the toe that of the last column deeper than
+/// `toe_depth`.
+pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &Stoker, t: f64, toe_depth: f64) -> (f64, f64, f64) {
     let x_max = pos.iter().map(|p| p[0]).fold(gate_x, f64::max);
     let n = ((x_max - gate_x) / dp).floor() as usize + 1;
     let mut count = vec![0usize; n];
@@ -148,15 +156,15 @@ pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &St
         count[(((p[0] - gate_x) / dp) as usize).min(n - 1)] += 1;
     }
     let depth = |i: usize| count[i] as f64 * dp;
-    let threshold = 0.5 * (st.h1 + st.h2);
-    let front = (0..n).rev().find(|&i| depth(i) > threshold).map_or(0.0, |i| (i + 1) as f64 * dp);
+    let edge = |threshold: f64| (0..n).rev().find(|&i| depth(i) > threshold).map_or(0.0, |i| (i + 1) as f64 * dp);
+    let (front, toe) = (edge(0.5 * (st.h1 + st.h2)), edge(toe_depth));
     let (tail, bore) = st.plateau(t);
     let tail = tail.max(0.0);
     let quarter = 0.25 * (bore - tail);
     let (a, b) = (tail + quarter, bore - quarter);
     let cols: Vec<usize> = (0..n).filter(|&i| ((i as f64 + 0.5) * dp) >= a && ((i as f64 + 0.5) * dp) <= b).collect();
     let plateau = if cols.is_empty() { f64::NAN } else { cols.iter().map(|&i| depth(i)).sum::<f64>() / cols.len() as f64 };
-    (front, plateau)
+    (front, plateau, toe)
 }
 
 fn default_data_dir() -> PathBuf {
@@ -445,10 +453,11 @@ impl Evaluator {
                     }
                 }
             }
-            Case::WetDambreak2d { gate_x, .. } => {
+            Case::WetDambreak2d { gate_x, h1, toe_depth, .. } => {
                 let (Some(st), true) = (self.stoker, t > 0.0) else { return };
-                let (front, plateau) = wet_bed_front_and_plateau(&sim.fluid_snapshot().pos, self.dp, *gate_x, &st, t);
-                self.series.push((t, row(&[front, plateau, st.bore_speed * t, st.h2])));
+                let toe_depth = toe_depth.unwrap_or(2.0 * h1);
+                let (front, plateau, toe) = wet_bed_front_and_plateau(&sim.fluid_snapshot().pos, self.dp, *gate_x, &st, t, toe_depth);
+                self.series.push((t, row(&[front, plateau, st.bore_speed * t, st.h2, toe])));
             }
             Case::YehPetroff { body, .. } => {
                 let fx = sim.body_id(body).map(|i| sim.bodies()[i].force[0]).unwrap_or(f64::NAN);
@@ -523,11 +532,14 @@ impl Evaluator {
             Case::WetDambreak2d { window, arrival_at, .. } => {
                 let Some(st) = self.stoker else { return out };
                 if let Some(x) = arrival_at {
-                    let front: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
-                    if let Some(t) = first_crossing_time(&front, *x) {
+                    let crossing = |col: usize| first_crossing_time(&self.series.iter().map(|(t, v)| (*t, v[col])).collect::<Vec<_>>(), *x);
+                    if let Some(t) = crossing(0) {
                         out.push(("arrival_time_s".into(), t));
                     }
                     out.push(("stoker_arrival_time_s".into(), x / st.bore_speed));
+                    if let Some(t) = crossing(4) {
+                        out.push(("toe_arrival_time_s".into(), t));
+                    }
                 }
                 let w: Vec<&(f64, [f64; SERIES_WIDTH])> = self.series.iter().filter(|(t, _)| *t >= window[0] && *t <= window[1]).collect();
                 if w.len() >= 2 {
@@ -665,7 +677,7 @@ impl Case {
     pub fn series_columns(&self) -> &'static [&'static str] {
         match self {
             Case::Dambreak2d { .. } => &["front_m", "martin_moyce_front_m"],
-            Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m"],
+            Case::WetDambreak2d { .. } => &["bore_front_m", "plateau_depth_m", "stoker_front_m", "stoker_plateau_m", "toe_m"],
             Case::YehPetroff { .. } => &["force_x_n", "probe_u_m_s", "experiment_force_x_n"],
             Case::Pump { .. } => &["flow_m3h", "head_m", "torque_nm", "shaft_power_w", "p_suction_kpa", "p_discharge_kpa"],
             Case::None | Case::Poiseuille { .. } | Case::Couette { .. } | Case::StillWater { .. } => &[],
@@ -690,12 +702,21 @@ mod tests {
                 pos.push([x, (j as f64 + 0.5) * dp, 0.0]);
             }
         }
-        let (front, plateau) = wet_bed_front_and_plateau(&pos, dp, gate, &st, t);
+        let (front, plateau, toe) = wet_bed_front_and_plateau(&pos, dp, gate, &st, t, 0.02);
         assert!((front - st.bore_speed * t).abs() <= dp, "front {front} against {}", st.bore_speed * t);
         assert!((plateau - st.h2).abs() <= dp, "plateau {plateau} against {}", st.h2);
-        // Without the bore (bed depth everywhere downstream) there is no front.
+        // Stoker's bore is a step: its toe is its front.
+        assert_eq!(toe, front);
+        // Without the bore (bed depth everywhere downstream) there is no front and no toe.
         let bed: Vec<[f64; 3]> = pos.iter().copied().filter(|p| p[0] < gate || p[1] < 0.01).collect();
-        assert_eq!(wet_bed_front_and_plateau(&bed, dp, gate, &st, t).0, 0.0);
+        let (front, _, toe) = wet_bed_front_and_plateau(&bed, dp, gate, &st, t, 0.02);
+        assert_eq!((front, toe), (0.0, 0.0));
+        // A bore 30 mm deep, under the front's depth (Stoker's plateau is 87 mm here) but over
+        // the toe's, ending 0.3 m from the gate: a toe and no front.
+        let shallow: Vec<[f64; 3]> = pos.iter().copied().filter(|p| p[0] < gate || p[1] < 0.01 || (p[0] < gate + 0.3 && p[1] < 0.03)).collect();
+        let (front, _, toe) = wet_bed_front_and_plateau(&shallow, dp, gate, &st, t, 0.02);
+        assert_eq!(front, 0.0);
+        assert!((toe - 0.3).abs() <= dp, "toe {toe}");
     }
 
     fn scene(rel: &str) -> Scene {
