@@ -141,10 +141,14 @@ impl Default for ClassifySpec {
 }
 
 impl StudySpec {
-    /// Read a study file.
+    /// Read a study file. A file whose `[study]` names another in `extends` (a path relative
+    /// to it) is that study with this file's tables merged over it: a table merges key by
+    /// key (`[case]` changes single fields; `study.set` adds or replaces the base's overrides
+    /// one dotted path at a time, each path's value whole), any other value, `axes` included,
+    /// replaces the base's. The base's scene path is taken relative to the base's own file.
     pub fn load(path: &Path) -> Result<StudySpec> {
-        let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
-        let mut s: StudySpec = toml::from_str(&text)
+        let table = load_extended(path, 0)?;
+        let mut s: StudySpec = StudySpec::deserialize(toml::Value::Table(table))
             .map_err(|e| SolverError::SceneSyntax { file: path.display().to_string(), message: e.to_string() })?;
         s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if s.axes.iter().any(|a| a.values.is_empty()) {
@@ -203,6 +207,51 @@ impl StudySpec {
             out = next;
         }
         out
+    }
+}
+
+/// Longest chain of `extends` a study file may start.
+const MAX_EXTENDS: usize = 8;
+
+/// A study file's table with its `extends` chain merged in (see [`StudySpec::load`]).
+fn load_extended(path: &Path, depth: usize) -> Result<toml::Table> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| SolverError::SceneSyntax { file: file.clone(), message: e.to_string() })?;
+    let Some(study) = table.get_mut("study").and_then(toml::Value::as_table_mut) else { return Ok(table) };
+    let Some(base) = study.remove("extends") else { return Ok(table) };
+    let bad = |value: String, allowed: String| SolverError::SceneValue { file: file.clone(), field: "study.extends".into(), value, allowed };
+    let Some(rel) = base.as_str().map(PathBuf::from) else {
+        return Err(bad(base.to_string(), "the path of another study file, relative to this one".into()));
+    };
+    if depth >= MAX_EXTENDS {
+        return Err(bad(rel.display().to_string(), format!("at most {MAX_EXTENDS} files in a chain of extends (is it a loop?)")));
+    }
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut merged = load_extended(&dir.join(&rel), depth + 1)?;
+    // The base's scene path is relative to the base's file: make it relative to this one.
+    let base_dir = rel.parent().unwrap_or(Path::new(""));
+    if let Some(scene) = merged.get_mut("study").and_then(|s| s.get_mut("scene")) {
+        if let Some(p) = scene.as_str().map(PathBuf::from).filter(|p| p.is_relative()) {
+            *scene = toml::Value::String(base_dir.join(p).display().to_string());
+        }
+    }
+    merge_tables(&mut merged, table);
+    Ok(merged)
+}
+
+/// Merge `over` into `base`: tables key by key, any other value replaced. The overrides of a
+/// `set` table merge one level deep: each dotted path's value replaces the base's whole (a
+/// viscosity model set as a table must not keep the base model's fields).
+fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k == "set" => b.extend(o),
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
     }
 }
 
@@ -306,6 +355,38 @@ mod tests {
         std::fs::write(&path, text(190.0)).expect("write");
         let e = StudySpec::load(&path).expect_err("beta2 of 190 degrees");
         assert!(e.to_string().contains("case.euler.beta2_deg") && e.to_string().contains("190"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_study_extends_another_with_its_own_tables_merged_over() {
+        let dir = std::env::temp_dir().join(format!("pumpsph-study-extends-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).expect("dir");
+        let base = "[study]\nname = \"base\"\nscene = \"scenes/s.toml\"\nend_time = 2.0\n\
+                    set = { \"numerics.dp\" = 0.02, \"physics.viscosity\" = { model = \"laminar\", nu = 1e-6, sps = true } }\n\
+                    [case]\nkind = \"pump\"\nsuction = \"in\"\ndischarge = \"out\"\nshaft = \"imp\"\nwindow = [1.0, 2.0]\n\
+                    [[axes]]\nname = \"a\"\nvalues = [{ label = \"p\", set = {} }, { label = \"q\", set = {} }]\n";
+        std::fs::write(dir.join("base.toml"), base).expect("write");
+        let child = "[study]\nname = \"child\"\nextends = \"../base.toml\"\n\
+                     set = { \"physics.viscosity\" = { model = \"artificial\", alpha = 0.1 }, \"bodies.0.layers\" = 2 }\n\
+                     [case]\nwindow = [1.5, 2.0]\n[[axes]]\nname = \"b\"\nvalues = [{ label = \"r\", set = {} }]\n";
+        let path = dir.join("sub/child.toml");
+        std::fs::write(&path, child).expect("write");
+        let s = StudySpec::load(&path).expect("the extended study");
+        assert_eq!(s.study.name, "child");
+        assert_eq!(s.study.end_time, Some(2.0), "kept from the base");
+        assert_eq!(s.base_dir.join(&s.study.scene), dir.join("sub/../scenes/s.toml"), "the base's scene, relative to the base");
+        assert_eq!(s.study.set["numerics.dp"].as_float(), Some(0.02));
+        assert_eq!(s.study.set["bodies.0.layers"].as_integer(), Some(2));
+        let visc = s.study.set["physics.viscosity"].as_table().expect("a table");
+        assert_eq!((visc.len(), visc["model"].as_str()), (2, Some("artificial")), "a path's value is replaced whole: {visc:?}");
+        assert!(matches!(&s.case, Case::Pump { window, shaft, .. } if *window == [1.5, 2.0] && shaft == "imp"), "{:?}", s.case);
+        assert_eq!(s.axes.len(), 1, "the axes are replaced");
+        assert_eq!(s.variants().len(), 1);
+        // A loop is refused with the file and field named.
+        std::fs::write(dir.join("loop.toml"), "[study]\nname = \"l\"\nextends = \"loop.toml\"\n").expect("write");
+        let e = StudySpec::load(&dir.join("loop.toml")).expect_err("a loop").to_string();
+        assert!(e.contains("study.extends") && e.contains("loop.toml"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
