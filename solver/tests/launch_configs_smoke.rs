@@ -107,15 +107,21 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
     }
 }
 
+/// The `.toml` files directly in `dir`, sorted.
+fn toml_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())).flatten().map(|e| e.path()).collect();
+    files.retain(|p| p.extension().is_some_and(|x| x == "toml"));
+    files.sort();
+    files
+}
+
 /// Every combined study (`launch_configs/studies/combined/`) reads its members' committed
 /// tables and reproduces its own committed table in docs/studies: a member table rerun
 /// without redrawing the combination, or a run renamed in it, fails here.
 #[test]
 fn every_combined_study_matches_its_committed_table() {
     let dir = common::config("studies/combined");
-    let mut files: Vec<_> = std::fs::read_dir(&dir).expect("launch_configs/studies/combined").flatten().map(|e| e.path()).collect();
-    files.retain(|p| p.extension().is_some_and(|x| x == "toml"));
-    files.sort();
+    let files = toml_files(&dir);
     assert!(!files.is_empty(), "no combined studies in {}", dir.display());
     let out = std::env::temp_dir().join(format!("pumpsph-combined-{}", std::process::id()));
     for f in &files {
@@ -136,10 +142,7 @@ fn every_combined_study_matches_its_committed_table() {
 /// path or a window past its end only when it starts, perhaps hours into a batch.
 #[test]
 fn every_study_file_resolves_every_variant() {
-    let dir = common::config("studies");
-    let mut files: Vec<_> = std::fs::read_dir(&dir).expect("launch_configs/studies").flatten().map(|e| e.path()).collect();
-    files.retain(|p| p.extension().is_some_and(|x| x == "toml"));
-    files.sort();
+    let files = toml_files(&common::config("studies"));
     assert!(files.len() >= 10, "expected the shipped studies, found {files:?}");
     let mut variants = 0;
     for f in &files {
