@@ -841,8 +841,8 @@ mod tests {
         let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation");
         let wet = configs.join("wet_dambreak_2d.toml");
         let dry = configs.join("dambreak_2d.toml");
-        // (scene, case, what the error must name); the second variant is the bad one only
-        // where the case is right for the first.
+        // (scene, case, what the error must name): a window past the study's end, a pump case
+        // on a scene without sections, a column case on a scene without the column.
         let cases = [
             (&wet, "kind = \"wet_dambreak2d\"\ngate_x = 0.4\nh0 = 0.3\nh1 = 0.01\nwindow = [0.05, 9.0]", "case.window"),
             (&dry, "kind = \"pump\"\nsuction = \"suction\"\ndischarge = \"discharge\"\nshaft = \"impeller\"\nwindow = [0.0, 0.1]", "no section named \"suction\""),
