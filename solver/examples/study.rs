@@ -53,8 +53,8 @@ fn main() {
         std::process::exit(2);
     };
     if combine {
-        if peek || opts.resume {
-            eprintln!("--combine reads finished studies' tables: it takes neither --peek nor --resume");
+        if peek || opts.resume || check {
+            eprintln!("--combine reads finished studies' tables: it takes none of --peek, --resume and --check");
             std::process::exit(2);
         }
         match pumpsph_solver::study::combine_studies(&study, &out) {
@@ -70,8 +70,8 @@ fn main() {
         return;
     }
     if check {
-        if peek || opts.resume || combine {
-            eprintln!("--check runs nothing: it takes none of --peek, --resume and --combine");
+        if peek || opts.resume {
+            eprintln!("--check runs nothing: it takes neither --peek nor --resume");
             std::process::exit(2);
         }
         match pumpsph_solver::study::check_study(&study) {

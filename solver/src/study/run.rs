@@ -301,7 +301,7 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
             spec.study.name
         )));
     }
-    let variants = prepared_variants(&spec, &scene_path, &base, &dir, opts.resume)?;
+    let variants = prepared_variants(&spec, &scene_path, &base, &dir, opts.resume, true)?;
     let total = variants.len();
     let mut records = Vec::new();
     for Prepared { index, labels, dp, scene, resume } in variants {
@@ -359,7 +359,7 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
 pub fn check_study(path: &Path) -> Result<Vec<(Vec<String>, Scene)>> {
     let spec = StudySpec::load(path)?;
     let (_, scene_path, base) = base_scene(&spec)?;
-    Ok(prepared_variants(&spec, &scene_path, &base, Path::new(""), false)?.into_iter().map(|p| (p.labels, p.scene)).collect())
+    Ok(prepared_variants(&spec, &scene_path, &base, Path::new(""), false, true)?.into_iter().map(|p| (p.labels, p.scene)).collect())
 }
 
 /// The study's base scene: its text, its path and its table.
@@ -382,7 +382,9 @@ struct Prepared {
 }
 
 /// Every variant of `spec` with its overrides applied to `base` (errors name the variant).
-fn prepared_variants(spec: &StudySpec, scene_path: &Path, base: &toml::Table, dir: &Path, restore: bool) -> Result<Vec<Prepared>> {
+/// With `check_case`, a case that cannot score a variant's scene is an error (a peek reads
+/// the saved state of a study file changed since, and does not check).
+fn prepared_variants(spec: &StudySpec, scene_path: &Path, base: &toml::Table, dir: &Path, restore: bool, check_case: bool) -> Result<Vec<Prepared>> {
     let build_id = build_id();
     spec.variants()
         .into_iter()
@@ -393,7 +395,7 @@ fn prepared_variants(spec: &StudySpec, scene_path: &Path, base: &toml::Table, di
             apply_overrides(&mut table, &set, &file)?;
             let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
             let end = spec.study.end_time.unwrap_or(scene.run.end_time);
-            if let Some(missing) = Evaluator::new(&spec.case, &scene).missing_inputs(&scene, end) {
+            if let Some(missing) = Evaluator::new(&spec.case, &scene).missing_inputs(&scene, end).filter(|_| check_case) {
                 return Err(SolverError::InvalidArgument(format!("study `{}`, scene {file}: {missing}", spec.study.name)));
             }
             let resume = RunResume::new(dir, i + 1, fingerprint(spec, &table) ^ build_id, spec.study.checkpoint_wall_s, restore);
@@ -425,7 +427,7 @@ pub fn peek_study(path: &Path, out: &Path) -> Result<(PathBuf, Vec<RunRecord>)> 
     }
     let mut records = Vec::new();
     let end = spec.study.end_time;
-    for Prepared { labels, dp, scene, resume, .. } in prepared_variants(&spec, &scene_path, &base, &dir, true)? {
+    for Prepared { labels, dp, scene, resume, .. } in prepared_variants(&spec, &scene_path, &base, &dir, true, false)? {
         let other = " (saved by another build or for a study or scene file changed since: --resume would refuse it)";
         if let Some((mut rec, same)) = resume.peek_done(spec.case.series_columns(), false)? {
             if !same {

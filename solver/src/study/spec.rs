@@ -143,13 +143,21 @@ impl Default for ClassifySpec {
 impl StudySpec {
     /// Read a study file. A file whose `[study]` names another in `extends` (a path relative
     /// to it) is that study with this file's tables merged over it: a table merges key by
-    /// key (`[case]` changes single fields; `study.set` adds or replaces the base's overrides
-    /// one dotted path at a time, each path's value whole), any other value, `axes` included,
+    /// key (`[case]` changes single fields, or, naming another `kind`, replaces the base's
+    /// case; `study.set` adds or replaces the base's overrides one dotted path at a time, each
+    /// path's value whole, paths below it included), any other value, `axes` included,
     /// replaces the base's. The base's scene path is taken relative to the base's own file.
     pub fn load(path: &Path) -> Result<StudySpec> {
-        let table = load_extended(path, 0)?;
-        let mut s: StudySpec = StudySpec::deserialize(toml::Value::Table(table))
-            .map_err(|e| SolverError::SceneSyntax { file: path.display().to_string(), message: e.to_string() })?;
+        let (table, chain) = load_extended(path, 0)?;
+        let syntax = |message: String| SolverError::SceneSyntax { file: path.display().to_string(), message };
+        let mut s: StudySpec = if chain.is_empty() {
+            // Parsed from the text, so that an error shows its line and column.
+            let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
+            toml::from_str(&text).map_err(|e| syntax(e.to_string()))?
+        } else {
+            let bases = chain.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+            StudySpec::deserialize(toml::Value::Table(table)).map_err(|e| syntax(format!("{e} (in this file merged over {bases})")))?
+        };
         s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if s.axes.iter().any(|a| a.values.is_empty()) {
             return Err(SolverError::SceneValue {
@@ -172,6 +180,16 @@ impl StudySpec {
                 value: v.to_string(),
                 allowed: "a finite number of seconds above 0".into(),
             });
+        }
+        if let Case::WetDambreak2d { toe_depth: Some(d), .. } = &s.case {
+            if !(d.is_finite() && *d > 0.0) {
+                return Err(SolverError::SceneValue {
+                    file: path.display().to_string(),
+                    field: "case.toe_depth".into(),
+                    value: d.to_string(),
+                    allowed: "a finite depth in metres above 0".into(),
+                });
+            }
         }
         if let Case::Pump { euler: Some(e), .. } = &s.case {
             if let Some((field, v, allowed)) = e.violation() {
@@ -213,13 +231,14 @@ impl StudySpec {
 /// Longest chain of `extends` a study file may start.
 const MAX_EXTENDS: usize = 8;
 
-/// A study file's table with its `extends` chain merged in (see [`StudySpec::load`]).
-fn load_extended(path: &Path, depth: usize) -> Result<toml::Table> {
+/// A study file's table with its `extends` chain merged in (see [`StudySpec::load`]), and the
+/// files of that chain (empty when the file extends none).
+fn load_extended(path: &Path, depth: usize) -> Result<(toml::Table, Vec<PathBuf>)> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| SolverError::SceneSyntax { file: file.clone(), message: e.to_string() })?;
-    let Some(study) = table.get_mut("study").and_then(toml::Value::as_table_mut) else { return Ok(table) };
-    let Some(base) = study.remove("extends") else { return Ok(table) };
+    let Some(study) = table.get_mut("study").and_then(toml::Value::as_table_mut) else { return Ok((table, Vec::new())) };
+    let Some(base) = study.remove("extends") else { return Ok((table, Vec::new())) };
     let bad = |value: String, allowed: String| SolverError::SceneValue { file: file.clone(), field: "study.extends".into(), value, allowed };
     let Some(rel) = base.as_str().map(PathBuf::from) else {
         return Err(bad(base.to_string(), "the path of another study file, relative to this one".into()));
@@ -228,7 +247,9 @@ fn load_extended(path: &Path, depth: usize) -> Result<toml::Table> {
         return Err(bad(rel.display().to_string(), format!("at most {MAX_EXTENDS} files in a chain of extends (is it a loop?)")));
     }
     let dir = path.parent().unwrap_or(Path::new(""));
-    let mut merged = load_extended(&dir.join(&rel), depth + 1)?;
+    let base_path = dir.join(&rel);
+    let (mut merged, mut chain) = load_extended(&base_path, depth + 1)?;
+    chain.insert(0, base_path);
     // The base's scene path is relative to the base's file: make it relative to this one.
     let base_dir = rel.parent().unwrap_or(Path::new(""));
     if let Some(scene) = merged.get_mut("study").and_then(|s| s.get_mut("scene")) {
@@ -236,17 +257,30 @@ fn load_extended(path: &Path, depth: usize) -> Result<toml::Table> {
             *scene = toml::Value::String(base_dir.join(p).display().to_string());
         }
     }
+    // A case of another kind replaces the base's whole: none of its fields would apply.
+    let kind = |t: &toml::Table| t.get("case").and_then(|c| c.get("kind")).cloned();
+    if kind(&table).is_some_and(|k| Some(k) != kind(&merged)) {
+        merged.remove("case");
+    }
     merge_tables(&mut merged, table);
-    Ok(merged)
+    Ok((merged, chain))
 }
 
 /// Merge `over` into `base`: tables key by key, any other value replaced. The overrides of a
-/// `set` table merge one level deep: each dotted path's value replaces the base's whole (a
-/// viscosity model set as a table must not keep the base model's fields).
+/// `set` table merge one level deep: each dotted path's value replaces the base's whole,
+/// paths below it included (a viscosity model set as a table must not keep the base model's
+/// fields).
 fn merge_tables(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k == "set" => b.extend(o),
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k == "set" => {
+                for (path, value) in o {
+                    // The base's paths below this one would refine the value that replaces it.
+                    let below = format!("{path}.");
+                    b.retain(|p, _| !p.starts_with(&below));
+                    b.insert(path, value);
+                }
+            }
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
             (_, v) => {
                 base.insert(k, v);
@@ -363,7 +397,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pumpsph-study-extends-{}", std::process::id()));
         std::fs::create_dir_all(dir.join("sub")).expect("dir");
         let base = "[study]\nname = \"base\"\nscene = \"scenes/s.toml\"\nend_time = 2.0\n\
-                    set = { \"numerics.dp\" = 0.02, \"physics.viscosity\" = { model = \"laminar\", nu = 1e-6, sps = true } }\n\
+                    set = { \"numerics.dp\" = 0.02, \"physics.viscosity\" = { model = \"laminar\", nu = 1e-6, sps = true }, \"physics.viscosity.nu\" = 2e-6 }\n\
                     [case]\nkind = \"pump\"\nsuction = \"in\"\ndischarge = \"out\"\nshaft = \"imp\"\nwindow = [1.0, 2.0]\n\
                     [[axes]]\nname = \"a\"\nvalues = [{ label = \"p\", set = {} }, { label = \"q\", set = {} }]\n";
         std::fs::write(dir.join("base.toml"), base).expect("write");
@@ -382,7 +416,16 @@ mod tests {
         assert_eq!((visc.len(), visc["model"].as_str()), (2, Some("artificial")), "a path's value is replaced whole: {visc:?}");
         assert!(matches!(&s.case, Case::Pump { window, shaft, .. } if *window == [1.5, 2.0] && shaft == "imp"), "{:?}", s.case);
         assert_eq!(s.axes.len(), 1, "the axes are replaced");
+        assert!(!s.study.set.contains_key("physics.viscosity.nu"), "a path below a replaced one goes with it");
         assert_eq!(s.variants().len(), 1);
+        // A case of another kind replaces the base's (no pump field is left over to refuse).
+        std::fs::write(dir.join("other.toml"), "[study]\nname = \"o\"\nextends = \"base.toml\"\n[case]\nkind = \"yeh_petroff\"\nbody = \"column\"\n").expect("write");
+        let o = StudySpec::load(&dir.join("other.toml")).expect("a case of another kind");
+        assert!(matches!(&o.case, Case::YehPetroff { body, .. } if body == "column"), "{:?}", o.case);
+        // A field the merged study does not know names the base it was merged over.
+        std::fs::write(dir.join("bad.toml"), "[study]\nname = \"b\"\nextends = \"base.toml\"\ncolour = 1\n").expect("write");
+        let e = StudySpec::load(&dir.join("bad.toml")).expect_err("an unknown field").to_string();
+        assert!(e.contains("colour") && e.contains("bad.toml") && e.contains("base.toml"), "{e}");
         // A loop is refused with the file and field named.
         std::fs::write(dir.join("loop.toml"), "[study]\nname = \"l\"\nextends = \"loop.toml\"\n").expect("write");
         let e = StudySpec::load(&dir.join("loop.toml")).expect_err("a loop").to_string();
