@@ -148,11 +148,10 @@ impl StudySpec {
     /// path's value whole, paths below it included), any other value, `axes` included,
     /// replaces the base's. The base's scene path is taken relative to the base's own file.
     pub fn load(path: &Path) -> Result<StudySpec> {
-        let (table, chain) = load_extended(path, 0)?;
+        let (table, chain, text) = load_extended(path, 0)?;
         let syntax = |message: String| SolverError::SceneSyntax { file: path.display().to_string(), message };
         let mut s: StudySpec = if chain.is_empty() {
             // Parsed from the text, so that an error shows its line and column.
-            let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
             toml::from_str(&text).map_err(|e| syntax(e.to_string()))?
         } else {
             let bases = chain.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
@@ -231,14 +230,14 @@ impl StudySpec {
 /// Longest chain of `extends` a study file may start.
 const MAX_EXTENDS: usize = 8;
 
-/// A study file's table with its `extends` chain merged in (see [`StudySpec::load`]), and the
-/// files of that chain (empty when the file extends none).
-fn load_extended(path: &Path, depth: usize) -> Result<(toml::Table, Vec<PathBuf>)> {
+/// A study file's table with its `extends` chain merged in (see [`StudySpec::load`]), the
+/// files of that chain (empty when the file extends none) and the file's own text.
+fn load_extended(path: &Path, depth: usize) -> Result<(toml::Table, Vec<PathBuf>, String)> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| SolverError::SceneSyntax { file: file.clone(), message: e.to_string() })?;
-    let Some(study) = table.get_mut("study").and_then(toml::Value::as_table_mut) else { return Ok((table, Vec::new())) };
-    let Some(base) = study.remove("extends") else { return Ok((table, Vec::new())) };
+    let Some(study) = table.get_mut("study").and_then(toml::Value::as_table_mut) else { return Ok((table, Vec::new(), text)) };
+    let Some(base) = study.remove("extends") else { return Ok((table, Vec::new(), text)) };
     let bad = |value: String, allowed: String| SolverError::SceneValue { file: file.clone(), field: "study.extends".into(), value, allowed };
     let Some(rel) = base.as_str().map(PathBuf::from) else {
         return Err(bad(base.to_string(), "the path of another study file, relative to this one".into()));
@@ -248,7 +247,7 @@ fn load_extended(path: &Path, depth: usize) -> Result<(toml::Table, Vec<PathBuf>
     }
     let dir = path.parent().unwrap_or(Path::new(""));
     let base_path = dir.join(&rel);
-    let (mut merged, mut chain) = load_extended(&base_path, depth + 1)?;
+    let (mut merged, mut chain, _) = load_extended(&base_path, depth + 1)?;
     chain.insert(0, base_path);
     // The base's scene path is relative to the base's file: make it relative to this one.
     let base_dir = rel.parent().unwrap_or(Path::new(""));
@@ -263,7 +262,7 @@ fn load_extended(path: &Path, depth: usize) -> Result<(toml::Table, Vec<PathBuf>
         merged.remove("case");
     }
     merge_tables(&mut merged, table);
-    Ok((merged, chain))
+    Ok((merged, chain, text))
 }
 
 /// Merge `over` into `base`: tables key by key, any other value replaced. The overrides of a
