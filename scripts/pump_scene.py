@@ -43,7 +43,7 @@ def shaft(scene, path, name):
 
 
 def passage(p3):
-    """The meridional passage of a [pump3d] impeller (solver/src/geometry/pump3d.rs):
+    """The meridional passage of a [pump3d] impeller (solver/pump/src/pump3d.rs):
     (z of the hub shroud's wetted face, width(r)), the front shroud's face being at
     z_hub + width(r): b1 inside the eye, then linear from b1 at the eye to b2 at d2/2."""
     b1, b2, r_eye, r2 = p3["b1"], p3["b2"], 0.5 * p3["d_eye"], 0.5 * p3["d2"]

@@ -5,10 +5,10 @@ snapshots.
 
 Usage: scripts/pump_torque.py SCENE SNAPSHOT.vtk [SNAPSHOT.vtk ...] [--shaft impeller] [--dp DP]
 
-The snapshots (binary VTK from `examples/simulate`, `output.snapshot_every`) carry the fluid's
+The snapshots (binary VTK from `pumpsph simulate`, `output.snapshot_every`) carry the fluid's
 load on every boundary particle in the step before (`force`). The impeller's particles are
 those of the shaft body (by its place among the scene's [[bodies]]); each is classified with
-the scene's [pump3d] meridional geometry (solver/src/geometry/pump3d.rs): below the hub
+the scene's [pump3d] meridional geometry (solver/pump/src/pump3d.rs): below the hub
 shroud's wetted face `z_hub = center.z - b2/2` it is the hub shroud, above `z_hub + b(r)` the
 front shroud (`b` linear from b1 at the eye to b2 at d2/2), between them a blade. A blade's
 torque is pressure on its faces, the work that turns the throughflow; a shroud's is the wall

@@ -4,7 +4,7 @@
     python3 scripts/pump_window.py SCENE.toml SERIES.csv [SERIES.csv ...] --window T0 T1
         [--suction NAME] [--discharge NAME] [--shaft NAME] [--depth B] [--catalogue Q H P ETA]
 
-For runs of `examples/simulate` (or of the node) on a pump scene: for each series, the mean
+For runs of `pumpsph simulate` (or of the node) on a pump scene: for each series, the mean
 and standard deviation over the window's samples of the discharge and suction flange flows, the
 pressure zones' fluxes, the head, the shaft torque and power, the hydraulic power and the
 efficiency, with the same definitions as the solver's `measure::pump` (head from the flange

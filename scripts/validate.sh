@@ -18,7 +18,7 @@ out=docs/studies
 # The commit (and whether the tree differs from it) that the binary is built from, taken
 # now: a long study can end after later commits.
 commit="$(git rev-parse --short HEAD)$(git diff --quiet -- . ":(exclude)$out" || echo ' (with local changes)')"
-cargo build --release -p pumpsph-solver --example study
+cargo build --release -p pumpsph
 named=0
 case "$mode" in
   quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
@@ -37,7 +37,7 @@ mkdir -p "$out"
 pins=target/study-pinned
 for s in $studies; do
   echo "== $s"
-  bin=./target/release/examples/study
+  bin=./target/release/pumpsph
   made="$commit"
   if [ ! -d "$out/$s.resume" ] && [ ${#resume[@]} -gt 0 ] && [ "$named" = 1 ]; then
     # One study named with --resume but no saved state (a new checkout: the states are
@@ -55,7 +55,7 @@ for s in $studies; do
     made="$(cat "$pins/$s.commit" 2>/dev/null || echo unknown)"
     echo "resuming with the build that started it: $bin (commit $made)"
   fi
-  "$bin" "launch_configs/studies/$s.toml" --out "$out" "${resume[@]}"
+  "$bin" study "launch_configs/studies/$s.toml" --out "$out" "${resume[@]}"
   line="- \`$s\`: generated $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), commit $made${resume:+ (resumed from saved state)}"
   grep -v "^- \`$s\`:" "$prov" > "$prov.tmp" || true
   echo "$line" >> "$prov.tmp"
@@ -69,7 +69,7 @@ for s in $studies; do
     [ -f "$c" ] && grep -q "/$s\.csv\"" "$c" || continue
     n=$(basename "$c" .toml)
     echo "== redrawing $n (takes $s)"
-    ./target/release/examples/study --combine "$c" --out "$out" > /dev/null
+    ./target/release/pumpsph study --combine "$c" --out "$out" > /dev/null
     grep -v "^- \`$n\` " "$prov" > "$prov.tmp" || true
     echo "- \`$n\` (combined, \`study --combine\`: nothing run): drawn $(date -u +%Y-%m-%dT%H:%MZ) from its members' tables ($c), commit $commit" >> "$prov.tmp"
     mv "$prov.tmp" "$prov"

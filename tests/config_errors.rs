@@ -52,23 +52,23 @@ fn out_of_range_values_name_field_and_range() {
 fn mapping_must_name_scene_objects() {
     let mut c = default_config(None);
     c.plant.shaft = Some("propeller".into());
-    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = pumpsph_node::run_loop::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("plant.shaft") && e.contains("propeller") && e.contains("wheel"), "{e}");
     let mut c = default_config(None);
     c.plant.shaft = Some("casing".into());
-    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = pumpsph_node::run_loop::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("moving"), "{e}");
     let mut c = default_config(None);
     c.plant.discharge = Some("outlet".into());
-    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = pumpsph_node::run_loop::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("plant.discharge") && e.contains("outlet"), "{e}");
     let mut c = default_config(None);
     c.plant.probes = Some(vec!["upper_leg".into(), "lower_leg".into()]);
-    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = pumpsph_node::run_loop::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("plant.probes") && e.contains("lower_leg") && e.contains("upper_leg"), "{e}");
     let mut c = default_config(None);
     c.scene = "plants/missing.toml".into();
-    let e = pumpsph_node::run::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = pumpsph_node::run_loop::prepare(c).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("missing.toml"), "{e}");
 }
 

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use pumpsph_node::config::{NodeConfig, RunMode};
-use pumpsph_node::run::{self, LocalControl, RunOptions, RunReport};
+use pumpsph_node::run_loop::{self, LocalControl, RunOptions, RunReport};
 
 /// The workspace root.
 pub fn root() -> PathBuf {
@@ -46,8 +46,8 @@ pub fn lockstep_config(record: Option<&Path>, end_time: f64, period: f64) -> Nod
 /// Run `cfg` in-process until it ends; `on_start` gets the local control handle.
 pub async fn run_with(cfg: NodeConfig, on_start: impl FnOnce(LocalControl)) -> RunReport {
     let text = std::fs::read_to_string(&cfg.file).unwrap_or_default();
-    let prepared = run::prepare(cfg).expect("prepare");
-    run::run(prepared, &text, RunOptions::default(), std::future::pending(), on_start).await.expect("run")
+    let prepared = run_loop::prepare(cfg).expect("prepare");
+    run_loop::run(prepared, &text, RunOptions::default(), std::future::pending(), on_start).await.expect("run")
 }
 
 /// A CDR `std_msgs/Float64` payload.

@@ -35,7 +35,7 @@ fn recording_is_finished_and_reads_back_with_schemas_and_metadata() {
     assert!(taps.iter().all(|t| t.header.frame_id == "upper_leg" && t.fluid_pressure.abs() < 2.0e4), "{:?}", taps.last());
     let md = &rec.metadata["pumpsph"];
     assert!(md["scene_toml"].contains("paddle_loop_2d"));
-    assert!(md["solver_version"].starts_with("pumpsph-solver"));
+    assert!(md["solver_version"].starts_with("pumpsph-core"));
     // 0 .. 0.2 s at 0.01 s: 21 samples, each on every outgoing topic with the same stamp.
     assert_eq!(rec.on("/clock").count(), 21);
     assert_eq!(rec.on("/pump/state").count(), 21);

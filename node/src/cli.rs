@@ -1,4 +1,5 @@
-//! The command line (clap): `run`, `inspect`, `replay`, `recover`.
+//! The command line (clap): the node (`run`), its recordings (`inspect`, `replay`, `recover`)
+//! and the batch tools (`simulate`, `study`, `bench`, `scene-info`, `plot`, in [`crate::tools`]).
 
 use std::path::PathBuf;
 
@@ -7,7 +8,7 @@ use clap::{Parser, Subcommand};
 use crate::config::{NodeConfig, Ros2Config, ZenohConfig};
 use crate::error::{NodeError, Result};
 use crate::plant::StopReason;
-use crate::run::{self, Overrides, RunOptions};
+use crate::run_loop::{self, Overrides, RunOptions};
 
 /// The default node config, relative to the working directory.
 pub const DEFAULT_CONFIG: &str = "launch_configs/node_default.toml";
@@ -87,6 +88,16 @@ pub enum Command {
         #[arg(long)]
         wait_subscriber: Option<f64>,
     },
+    /// Batch-run a scene to CSV series, VTK snapshots and checkpoints.
+    Simulate(crate::tools::simulate::SimulateArgs),
+    /// Run a study: scene variants scored against a reference, with cost and outcome per run.
+    Study(crate::tools::study::StudyArgs),
+    /// Run a scene for a fixed number of steps and report its cost and state hash.
+    Bench(crate::tools::bench::BenchArgs),
+    /// Build a scene and print its particle counts and derived constants.
+    SceneInfo(crate::tools::scene_info::SceneInfoArgs),
+    /// Draw a scene's particles (2D, or a slab of 3D) to PNG.
+    Plot(crate::tools::plot::PlotArgs),
     /// Rewrite the intact part of an unfinished recording (e.g. after kill -9) as a finished file.
     Recover {
         /// The damaged .mcap file.
@@ -141,9 +152,9 @@ pub async fn execute(cli: Cli) -> Result<i32> {
             let text = std::fs::read_to_string(&path).map_err(|e| NodeError::io(&path, e))?;
             let mut cfg = NodeConfig::from_toml(&text, &path)?;
             Overrides { ros2, zenoh, no_record, end_time, lockstep, record_file }.apply(&mut cfg)?;
-            let prepared = run::prepare(cfg)?;
+            let prepared = run_loop::prepare(cfg)?;
             let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
-            let rep = run::run(prepared, &text, RunOptions { progress }, signals(), |_| {}).await?;
+            let rep = run_loop::run(prepared, &text, RunOptions { progress }, signals(), |_| {}).await?;
             let steps = rep.last.step;
             println!(
                 "{}: {} samples, {} steps in {:.1} s wall ({:.0} steps/s), {} fluid particles, commands accepted/rejected {}/{}",
@@ -162,7 +173,7 @@ pub async fn execute(cli: Cli) -> Result<i32> {
                 rep.commands.0,
                 rep.commands.1
             );
-            println!("last: {}", run::summary_line(&rep.last));
+            println!("last: {}", run_loop::summary_line(&rep.last));
             let mut fault = false;
             if let Some(r) = &rep.recording {
                 println!("recording: {} ({} messages, {} bytes{})", r.path.display(), r.messages, r.bytes, if r.has_summary { "" } else { ", no summary" });
@@ -205,6 +216,11 @@ pub async fn execute(cli: Cli) -> Result<i32> {
             println!("replayed {} messages ({} skipped) in {:.2} s", rep.published, rep.skipped, rep.wall_s);
             Ok(0)
         }
+        Command::Simulate(a) => crate::tools::simulate::run(a),
+        Command::Study(a) => crate::tools::study::run(a),
+        Command::Bench(a) => crate::tools::bench::run(a),
+        Command::SceneInfo(a) => crate::tools::scene_info::run(a),
+        Command::Plot(a) => crate::tools::plot::run(a),
         Command::Recover { file, output } => {
             let out = output.unwrap_or_else(|| file.with_extension("recovered.mcap"));
             let (n, damage) = crate::reading::recover(&file, &out)?;

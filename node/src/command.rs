@@ -94,7 +94,7 @@ impl Governor {
     /// A governor with the scene's scripted profile (`[[t, rpm], ...]`).
     pub fn new(cfg: CommandConfig, profile: Vec<[f64; 2]>) -> Self {
         let scripted = cfg.scripted_until_command && !profile.is_empty();
-        let start = if scripted { pumpsph_solver::scene::piecewise_linear(&profile, 0.0) } else { cfg.safe_rpm };
+        let start = if scripted { pumpsph_scene::piecewise_linear(&profile, 0.0) } else { cfg.safe_rpm };
         let start = start.clamp(cfg.min_rpm, cfg.max_rpm);
         Self {
             source: if scripted { Source::Scripted } else { Source::External },
@@ -137,7 +137,7 @@ impl Governor {
         let mut event = None;
         match self.source {
             Source::Scripted => {
-                self.target = pumpsph_solver::scene::piecewise_linear(&self.profile, t).clamp(self.cfg.min_rpm, self.cfg.max_rpm);
+                self.target = pumpsph_scene::piecewise_linear(&self.profile, t).clamp(self.cfg.min_rpm, self.cfg.max_rpm);
             }
             Source::External => {
                 let w = self.cfg.watchdog_s;

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use pumpsph_solver::measure::pump::EulerGeometry;
+use pumpsph_core::measure::pump::EulerGeometry;
 
 use crate::error::{NodeError, Result};
 
@@ -83,7 +83,7 @@ impl Default for PlantConfig {
 
 impl PlantConfig {
     /// The scene probes this plant publishes, in the scene's order (see [`PlantConfig::probes`]).
-    pub fn published_probes(&self, scene: &pumpsph_solver::scene::Scene) -> Vec<pumpsph_solver::scene::ProbeSpec> {
+    pub fn published_probes(&self, scene: &pumpsph_scene::Scene) -> Vec<pumpsph_scene::ProbeSpec> {
         scene.probes.iter().filter(|p| self.probes.as_ref().is_none_or(|names| names.contains(&p.name))).cloned().collect()
     }
 }
@@ -379,7 +379,7 @@ impl Checker<'_> {
 
     /// `lo < v <= hi` (open_lo) or `lo <= v <= hi`, finite: the scene files' rule.
     fn range(&self, field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<()> {
-        match pumpsph_solver::scene::range_violation(v, lo, hi, open_lo) {
+        match pumpsph_scene::range_violation(v, lo, hi, open_lo) {
             None => Ok(()),
             Some(allowed) => Err(self.err(field, v, &allowed)),
         }
@@ -494,7 +494,7 @@ impl NodeConfig {
     ///
     /// # Errors
     /// [`NodeError::ConfigValue`] naming the field and the names the scene does define.
-    pub fn validate_against(&self, scene: &pumpsph_solver::scene::Scene) -> Result<()> {
+    pub fn validate_against(&self, scene: &pumpsph_scene::Scene) -> Result<()> {
         let f = self.checker();
         let c = Checker { file: &f };
         let p = &self.plant;
@@ -503,7 +503,7 @@ impl NodeConfig {
             let names: Vec<&str> = scene.bodies.iter().map(|b| b.name.as_str()).collect();
             match body {
                 None => return Err(c.err("plant.shaft", shaft, &format!("no such body in {} (bodies: {names:?})", scene.file))),
-                Some(b) if b.motion != pumpsph_solver::bodies::BodyMotionKind::Moving => {
+                Some(b) if b.motion != pumpsph_core::bodies::BodyMotionKind::Moving => {
                     return Err(c.err("plant.shaft", shaft, "must name a body with motion = \"moving\""))
                 }
                 Some(_) => {}
@@ -544,7 +544,7 @@ impl NodeConfig {
     }
 
     /// End time: config, else the scene's.
-    pub fn end_time(&self, scene: &pumpsph_solver::scene::Scene) -> f64 {
+    pub fn end_time(&self, scene: &pumpsph_scene::Scene) -> f64 {
         self.run.end_time.unwrap_or(scene.run.end_time)
     }
 

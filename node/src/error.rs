@@ -40,7 +40,7 @@ pub enum NodeError {
 
     /// The solver rejected the scene or failed while running.
     #[error(transparent)]
-    Solver(#[from] pumpsph_solver::SolverError),
+    Solver(#[from] pumpsph_core::SolverError),
 
     /// Lockstep mode waited longer than the configured timeout for the controller.
     #[error(

@@ -2,11 +2,12 @@
 //!
 //! The pumpsph co-simulation node: the SPH solver as a plant that a controller drives over
 //! ROS 2 (DDS, ros2-client) and/or Zenoh, with a simulated `/clock`, MCAP recording, replay
-//! and inspection. See `node/README.md` for topics, config reference and behaviour on faults.
+//! and inspection, and the batch tools ([`tools`]: simulate, study, bench, scene-info, plot).
+//! See `node/README.md` for topics, config reference and behaviour on faults.
 //!
 //! Data path (one direction): transport -> [`plant::PlantInput`] (bounded channel) -> plant
 //! thread (solver steps, measurements) -> [`plant::PlantEvent`] (bounded channel) -> the run
-//! loop ([`run`]) -> publishers and the recorder thread.
+//! loop ([`run_loop`]) -> publishers and the recorder thread.
 
 pub mod cli;
 pub mod command;
@@ -19,7 +20,8 @@ pub mod reading;
 pub mod recorder;
 pub mod replay;
 pub mod rosbag;
-pub mod run;
+pub mod run_loop;
+pub mod tools;
 pub mod topics;
 pub mod transport;
 

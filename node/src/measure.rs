@@ -2,7 +2,7 @@
 //! powers, efficiency and the Euler estimate, and the messages that carry them.
 //!
 //! The formulas (head, hydraulic and shaft power, efficiency, Euler power) are
-//! `pumpsph_solver::measure::pump`'s, shared with the pump study case. Here: gauge pressures
+//! `pumpsph_core::measure::pump`'s, shared with the pump study case. Here: gauge pressures
 //! (minus `gauge_reference_pa`), the section elevations (the scene's `elevation` when both
 //! sections give one, else the centres' height along -gravity, 0 without gravity), and in 2D
 //! flow, torque and powers per unit depth multiplied by `depth_2d`.
@@ -15,17 +15,17 @@ use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
 use pumpsph_msgs::std_msgs::{Float64, Header};
 use pumpsph_msgs::encode;
-use pumpsph_solver::measure::pump::{EulerGeometry, PumpReading};
-use pumpsph_solver::measure::{Section, SectionValue};
-use pumpsph_solver::scene::ProbeSpec;
+use pumpsph_core::measure::pump::{EulerGeometry, PumpReading};
+use pumpsph_core::measure::{Section, SectionValue};
+use pumpsph_scene::ProbeSpec;
 
 use crate::topics::TopicKind;
 
-pub use pumpsph_solver::measure::pump::G_HEAD;
+pub use pumpsph_core::measure::pump::G_HEAD_DEFINITION;
 
 /// Static facts about the plant that the measurement needs.
 #[derive(Clone, Debug)]
-pub struct PlantGeometry {
+pub struct MeasurementSetup {
     /// Rest density (kg/m^3).
     pub rho0: f64,
     /// 2D depth factor (1 in 3D).
@@ -46,7 +46,7 @@ pub struct PlantGeometry {
     pub probes: Vec<ProbeSpec>,
 }
 
-impl PlantGeometry {
+impl MeasurementSetup {
     /// Elevation difference of two sections (see the module doc).
     pub fn elevation_difference(s: &Section, d: &Section, gravity: [f64; 3]) -> f64 {
         if let (Some(a), Some(b)) = (s.elevation, d.elevation) {
@@ -136,8 +136,8 @@ fn shaft_frame(axis: [f64; 3]) -> [[f64; 3]; 3] {
     [e1, e2, a]
 }
 
-impl PlantGeometry {
-    /// Derive the pump quantities from readings (definitions in `pumpsph_solver::measure::pump`).
+impl MeasurementSetup {
+    /// Derive the pump quantities from readings (definitions in `pumpsph_core::measure::pump`).
     pub fn performance(&self, r: &Readings) -> Performance {
         let nan = f64::NAN;
         let p = |v: &Option<SectionValue>| v.map_or(nan, |v| v.pressure - self.gauge_reference);
@@ -244,7 +244,7 @@ pub fn diagnostics(time: f64, node: &str, entries: &[DiagnosticEntry]) -> Diagno
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pumpsph_solver::measure::SectionShape;
+    use pumpsph_core::measure::SectionShape;
 
     fn section(name: &str, x: f64) -> Section {
         Section {
@@ -259,7 +259,7 @@ mod tests {
 
     #[test]
     fn head_powers_and_efficiency_follow_their_definitions() {
-        let g = PlantGeometry {
+        let g = MeasurementSetup {
             rho0: 1000.0,
             depth: 0.5,
             gauge_reference: 0.0,
@@ -289,7 +289,7 @@ mod tests {
         assert!((p.efficiency - p.hydraulic_power / p.shaft_power).abs() < 1e-15);
         assert!(p.euler_power.is_nan());
         // A probe publishes its gauge pressure, framed by its name; one without a reading none.
-        let g = PlantGeometry { gauge_reference: 500.0, ..g };
+        let g = MeasurementSetup { gauge_reference: 500.0, ..g };
         let msgs = g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, None);
         let (_, tap) = msgs.iter().find(|(k, _)| *k == TopicKind::ProbePressure(0)).expect("probe message");
         let tap: FluidPressure = pumpsph_msgs::decode(tap).expect("decode");
@@ -304,10 +304,10 @@ mod tests {
         let mut s = section("s", 0.0);
         let mut d = section("d", 0.0);
         d.center = [0.0, 2.0, 0.0];
-        assert_eq!(PlantGeometry::elevation_difference(&s, &d, [0.0; 3]), 0.0);
-        assert!((PlantGeometry::elevation_difference(&s, &d, [0.0, -9.81, 0.0]) - 2.0).abs() < 1e-12);
+        assert_eq!(MeasurementSetup::elevation_difference(&s, &d, [0.0; 3]), 0.0);
+        assert!((MeasurementSetup::elevation_difference(&s, &d, [0.0, -9.81, 0.0]) - 2.0).abs() < 1e-12);
         s.elevation = Some(1.0);
         d.elevation = Some(4.0);
-        assert_eq!(PlantGeometry::elevation_difference(&s, &d, [0.0; 3]), 3.0);
+        assert_eq!(MeasurementSetup::elevation_difference(&s, &d, [0.0; 3]), 3.0);
     }
 }

@@ -13,13 +13,14 @@ use std::time::{Duration, Instant};
 
 use pumpsph_msgs::diagnostic_msgs::DiagnosticStatus;
 use pumpsph_msgs::pumpsph_msgs::PumpState;
-use pumpsph_solver::scene::{AnySimulation, Scene};
-use pumpsph_solver::SolverError;
+use pumpsph_core::DynSimulation;
+use pumpsph_scene::Scene;
+use pumpsph_core::SolverError;
 
 use crate::command::{Accepted, Governor, GovernorEvent, Rejection};
 use crate::config::{NodeConfig, RunMode, WatchdogAction};
 use crate::error::NodeError;
-use crate::measure::{diagnostics, Performance, PlantGeometry, Readings};
+use crate::measure::{diagnostics, Performance, MeasurementSetup, Readings};
 use crate::topics::TopicKind;
 
 /// Capacity of the command channel into the plant.
@@ -171,12 +172,12 @@ pub fn spawn(spec: PlantSpec) -> Result<PlantHandle, NodeError> {
 }
 
 struct Plant {
-    sim: AnySimulation,
-    geometry: PlantGeometry,
+    sim: Box<dyn DynSimulation>,
+    geometry: MeasurementSetup,
     governor: Governor,
     shaft: Option<usize>,
     /// Other moving bodies with scripted profiles: (id, profile).
-    scripted: Vec<(usize, pumpsph_solver::scene::MotionProfile)>,
+    scripted: Vec<(usize, pumpsph_scene::MotionProfile)>,
     shaft_velocity: [f64; 3],
     cfg: NodeConfig,
     end_time: f64,
@@ -208,16 +209,16 @@ impl Plant {
         stop: Arc<AtomicBool>,
     ) -> Result<Self, SolverError> {
         let PlantSpec { scene, config, end_time } = spec;
-        let sim = pumpsph_solver::scene::build(&scene)?;
+        let sim = pumpsph_scene::build(&scene)?;
         let dims = scene.scene.dimensions;
         let find = |n: &Option<String>| n.as_ref().and_then(|n| scene.sections.iter().find(|s| &s.name == n).cloned());
         let suction = find(&config.plant.suction);
         let discharge = find(&config.plant.discharge);
         let dz = match (&suction, &discharge) {
-            (Some(s), Some(d)) => PlantGeometry::elevation_difference(s, d, scene.physics.gravity),
+            (Some(s), Some(d)) => MeasurementSetup::elevation_difference(s, d, scene.physics.gravity),
             _ => 0.0,
         };
-        let geometry = PlantGeometry {
+        let geometry = MeasurementSetup {
             rho0: scene.physics.rho0,
             depth: config.depth(dims),
             gauge_reference: config.plant.gauge_reference_pa,
@@ -424,7 +425,7 @@ impl Plant {
             self.degrade(msg, vec![("target_rpm".into(), target.to_string())]);
         }
         if let Some(id) = self.shaft {
-            self.sim.set_body_motion(id, pumpsph_solver::scene::rpm_to_rad_s(rpm), self.shaft_velocity)?;
+            self.sim.set_body_motion(id, pumpsph_scene::rpm_to_rad_s(rpm), self.shaft_velocity)?;
         }
         for (id, p) in &self.scripted {
             self.sim.set_body_motion(*id, p.omega_at(t), p.velocity)?;

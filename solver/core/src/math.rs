@@ -276,6 +276,26 @@ pub fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Difference of 3-vectors.
+pub fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Sum of 3-vectors.
+pub fn add3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// A 3-vector times a scalar.
+pub fn scale3(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// Euclidean length of a 3-vector.
+pub fn norm3(a: [f64; 3]) -> f64 {
+    dot3(a, a).sqrt()
+}
+
 /// Deterministic parallel reduction over `0..n`: fixed chunks of `CHUNK` indices are folded in
 /// parallel, then the chunk results are combined sequentially in index order, so a floating-point
 /// sum is bit-for-bit the same whatever the number of threads.

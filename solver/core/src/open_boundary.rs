@@ -36,7 +36,7 @@
 //! become buffer particles and are deleted once they are a zone depth behind it. Created and
 //! deleted particles are counted per zone (they are not "lost").
 //!
-//! Measured (`solver/tests/physics/open_boundaries.rs`): a 10 kPa difference between a pressure
+//! Measured (`solver/validation/tests/physics/open_boundaries.rs`): a 10 kPa difference between a pressure
 //! inlet and a throttled outlet drives the frictionless column flow to within 2 % of the
 //! analytic steady speed on a 20 kPa and on a 60 kPa background with the outlet's throughput
 //! speed (within 3 % with the extrapolated one). The older density coupling (the zone
@@ -245,7 +245,7 @@ pub enum PressureCoupling {
     /// only through the pressure term across the interface. Kept to show where it fails: the
     /// buffer behaves like a dynamic wall, the fluid stands off it by a gap, and the interface
     /// holds a pressure jump that grows with the absolute pressure level (measured in
-    /// `solver/tests/physics/open_boundaries.rs`).
+    /// `solver/validation/tests/physics/open_boundaries.rs`).
     Density,
 }
 
@@ -647,8 +647,8 @@ impl<D: Dim> Simulation<D> {
         }
         // Inlet: new fluid particles.
         for (p, v) in &new_fluid {
-            let id = self.clock.next_id;
-            self.clock.next_id += 1;
+            let id = self.run.next_id;
+            self.run.next_id += 1;
             self.fluid.push(*p, *v, rho, id, 0);
             self.fluid_out.push(FluidOut::<D> { min_bd2: Real::INFINITY, nearest: u32::MAX, ..Default::default() });
         }

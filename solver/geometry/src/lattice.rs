@@ -6,7 +6,7 @@
 //! `(i, j, k)`) and without duplicates, so results are deterministic.
 
 use super::mesh::{point_triangle_dist2, MeshIndex, TriMesh};
-use crate::error::{Result, SolverError};
+use pumpsph_core::error::{Result, SolverError};
 use std::collections::HashSet;
 
 /// Which side of a closed surface the extra layers of a boundary wall grow to
@@ -843,44 +843,5 @@ mod tests {
                 assert!(idx.contains(node_pos(origin, dp, *n)));
             }
         }
-    }
-
-    /// Manual check on the real pump geometry: `cargo test --release -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn pump_lattice() {
-        let dir = std::path::Path::new("/work/shared/data/geometry/dualsphysics_pump");
-        let fixed = TriMesh::load(&dir.join("pump_fixed.vtk")).unwrap();
-        let idx = fixed.index();
-        let dp = 0.004;
-        let origin = [0.0; 3];
-        let t = std::time::Instant::now();
-        let wall = mesh_surface_points(&idx, &fixed, origin, dp, 1, Side::Both);
-        println!(
-            "pump_fixed wall (1 layer, dp 4 mm): {} nodes in {:?}",
-            wall.len(),
-            t.elapsed()
-        );
-        let t = std::time::Instant::now();
-        let blocked: HashSet<[i64; 3]> = wall.iter().copied().collect();
-        let g = |x: f64| (x / dp).round() as i64;
-        let lo = [g(-0.6), g(-0.39), g(-1.1)];
-        let hi = [g(0.3), g(0.29), g(-0.28)];
-        let seed = [g(0.14), g(-0.1), g(-0.39)];
-        match flood_fill(&blocked, seed, lo, hi, 3) {
-            Ok(f) => println!(
-                "flood fill from the example's seed: {} nodes in {:?}",
-                f.len(),
-                t.elapsed()
-            ),
-            Err(e) => println!("flood fill: {e}"),
-        }
-        let t = std::time::Instant::now();
-        let inside = inside_points(&idx, origin, dp, lo, hi, 0.5 * dp);
-        println!(
-            "inside_points in the fill box: {} nodes in {:?}",
-            inside.len(),
-            t.elapsed()
-        );
     }
 }

@@ -1,8 +1,10 @@
-//! Geometry to particles: primitive shapes on a lattice, closed triangle meshes (STL, VTK)
-//! and their conversion to boundary and fluid particles.
+//! # pumpsph-geometry
+//!
+//! Geometry to particles: primitive shapes as signed distances on a lattice ([`shapes`]),
+//! closed triangle meshes read from STL and legacy VTK ([`mesh`]) and their conversion to
+//! boundary and fluid particles ([`lattice`]: surface shells, flood fill, 2D slices).
+//! Nothing here knows about pumps or scene files.
 
 pub mod lattice;
 pub mod mesh;
-pub mod pump2d;
-pub mod pump3d;
 pub mod shapes;

@@ -21,7 +21,8 @@
 //! triangles that reference the same vertex twice, and drop unreferenced vertices, so that
 //! [`TriMesh::open_edges`] sees the topology the file describes.
 
-use crate::error::{Result, SolverError};
+use pumpsph_core::math::{add3 as add, cross3 as cross, dot3 as dot, norm3 as norm, scale3 as scale, sub3 as sub};
+use pumpsph_core::error::{Result, SolverError};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -38,6 +39,27 @@ pub struct TriMesh {
 }
 
 impl TriMesh {
+    /// The closed, outward-oriented surface of the axis-aligned box `lo`..`hi`: 8 vertices,
+    /// 12 triangles.
+    pub fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> TriMesh {
+        let c = |x: usize, y: usize, z: usize| [[lo[0], hi[0]][x], [lo[1], hi[1]][y], [lo[2], hi[2]][z]];
+        let vertices = vec![c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0), c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)];
+        let triangles = vec![
+            [0, 3, 2],
+            [0, 2, 1],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [1, 2, 6],
+            [1, 6, 5],
+            [2, 3, 7],
+            [2, 7, 6],
+            [3, 0, 4],
+            [3, 4, 7],
+        ];
+        TriMesh { vertices, triangles }
+    }
     /// Reads a mesh file, choosing the format from its content (`# vtk DataFile` header, binary
     /// STL size `84 + 50 n`, `solid` keyword) and, failing that, from the extension
     /// (`.stl`, `.vtk`).
@@ -223,82 +245,36 @@ impl TriMesh {
             .sum()
     }
 
-    /// Which way an impeller mesh's blades sweep for a rotation about `axis` through `center`
-    /// (right-handed, as the bodies turn: positive rpm moves a point at `p` along
-    /// `axis x (p - center)`): the area-weighted mean of `(n . e_r)(n . e_phi)` over the
-    /// triangles, divided by that of its absolute value, in [-1, 1]. A blade surface that leans
-    /// back from the rotation as it goes out (backward-curved, the tip trailing the root) has
-    /// `(n . e_r)(n . e_phi) > 0` on both faces, so +1 means every blade face is backward-curved
-    /// for positive rpm and -1 forward-curved (the impeller turning the wrong way); shrouds
-    /// (axial normals) and hub or rim cylinders (radial normals) add nothing, and a body
-    /// without a handed shape (a flat paddle, a cube) gives about 0. `None` when no triangle's
-    /// normal has both a radial and a circumferential part, or `axis` is zero.
-    pub fn blade_sweep(&self, center: [f64; 3], axis: [f64; 3]) -> Option<f64> {
-        let la = norm(axis);
-        if la == 0.0 || !la.is_finite() {
-            return None;
-        }
-        let k = scale(axis, 1.0 / la);
-        let (mut signed, mut total) = (0.0, 0.0);
-        for [a, b, c] in self.triangles.iter().filter_map(|t| self.triangle(t)) {
-            let n2 = cross(sub(b, a), sub(c, a));
-            let an = norm(n2);
-            let d = sub(scale([a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2]], 1.0 / 3.0), center);
-            let radial = sub(d, scale(k, dot(d, k)));
-            let r = norm(radial);
-            if an == 0.0 || r == 0.0 {
-                continue;
-            }
-            let e_r = scale(radial, 1.0 / r);
-            let e_phi = cross(k, e_r);
-            // Area-weighted: |n2| / 2 times the unit normal's product.
-            let w = 0.5 * dot(n2, e_r) * dot(n2, e_phi) / an;
-            signed += w;
-            total += w.abs();
-        }
-        (total > 0.0).then(|| signed / total)
-    }
-
     /// Builds the acceleration structure for distance and inside/outside queries.
     /// Triangles with an out-of-range index are ignored.
     pub fn index(&self) -> MeshIndex {
         MeshIndex::build(self)
     }
 
-    fn triangle(&self, t: &[u32; 3]) -> Option<[[f64; 3]; 3]> {
+    /// The mesh as an ASCII STL solid named `name` (vertices in full precision, normals left
+    /// to the reader, as STL readers recompute them from the winding). Triangles with an
+    /// out-of-range index are skipped.
+    pub fn to_ascii_stl(&self, name: &str) -> String {
+        let mut s = format!("solid {name}\n");
+        for t in self.triangles.iter().filter_map(|t| self.triangle(t)) {
+            s += "  facet normal 0 0 0\n    outer loop\n";
+            for v in t {
+                s += &format!("      vertex {:e} {:e} {:e}\n", v[0], v[1], v[2]);
+            }
+            s += "    endloop\n  endfacet\n";
+        }
+        s += &format!("endsolid {name}\n");
+        s
+    }
+
+    /// The corners of triangle `t`; `None` when an index is out of range.
+    pub fn triangle(&self, t: &[u32; 3]) -> Option<[[f64; 3]; 3]> {
         Some([
             *self.vertices.get(t[0] as usize)?,
             *self.vertices.get(t[1] as usize)?,
             *self.vertices.get(t[2] as usize)?,
         ])
     }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Small vector helpers
-// ---------------------------------------------------------------------------------------------
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 /// `R = R_z(c) R_y(b) R_x(a)` for angles in degrees.
@@ -1544,78 +1520,9 @@ pub(crate) mod tests {
         PathBuf::from("test.mesh")
     }
 
-    /// Seven log-spiral blades (beta = 22 deg from the tangent) between r 0.05 and 0.16 about
-    /// the z axis, each a strip of quads 20 mm high: `lean` = -1 puts each tip behind its root for
-    /// a counter-clockwise (positive about +z) rotation, backward-curved; +1 ahead of it.
-    fn spiral_blades(lean: f64) -> TriMesh {
-        let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
-        let cot = 1.0 / 22f64.to_radians().tan();
-        for blade in 0..7 {
-            let phi0 = blade as f64 * std::f64::consts::TAU / 7.0;
-            let base = vertices.len() as u32;
-            let steps = 20;
-            for i in 0..=steps {
-                let r = 0.05 + 0.11 * i as f64 / steps as f64;
-                let phi = phi0 + lean * cot * (r / 0.05).ln();
-                for z in [0.0, 0.02] {
-                    vertices.push([r * phi.cos(), r * phi.sin(), z]);
-                }
-            }
-            for i in 0..steps as u32 {
-                let (a, b, c, d) = (base + 2 * i, base + 2 * i + 1, base + 2 * i + 2, base + 2 * i + 3);
-                triangles.push([a, c, d]);
-                triangles.push([a, d, b]);
-            }
-        }
-        TriMesh { vertices, triangles }
-    }
-
-    #[test]
-    fn blade_sweep_tells_backward_from_forward_curved_blades_and_flips_with_the_axis() {
-        let back = spiral_blades(-1.0);
-        let s = back.blade_sweep([0.0; 3], [0.0, 0.0, 1.0]).unwrap();
-        assert!(s > 0.99, "backward-curved about +z: {s}");
-        // The same blades turned the other way are forward-curved; so are mirrored blades.
-        let s = back.blade_sweep([0.0; 3], [0.0, 0.0, -2.0]).unwrap();
-        assert!(s < -0.99, "about -z: {s}");
-        let s = spiral_blades(1.0).blade_sweep([0.0; 3], [0.0, 0.0, 1.0]).unwrap();
-        assert!(s < -0.99, "forward-curved about +z: {s}");
-        // A mirror-symmetric body (a cube about its centre) has no net sweep.
-        let s = cube().blade_sweep([0.5, 0.5, 0.5], [1.0, 0.0, 0.0]).unwrap();
-        assert!(s.abs() < 1e-12, "cube: {s}");
-        assert!(back.blade_sweep([0.0; 3], [0.0; 3]).is_none());
-    }
-
     /// Unit cube [0,1]^3, outward-oriented, 8 vertices, 12 triangles.
     pub(crate) fn cube() -> TriMesh {
-        let vertices = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [1.0, 0.0, 1.0],
-            [1.0, 1.0, 1.0],
-            [0.0, 1.0, 1.0],
-        ];
-        let triangles = vec![
-            [0, 3, 2],
-            [0, 2, 1],
-            [4, 5, 6],
-            [4, 6, 7],
-            [0, 1, 5],
-            [0, 5, 4],
-            [1, 2, 6],
-            [1, 6, 5],
-            [2, 3, 7],
-            [2, 7, 6],
-            [3, 0, 4],
-            [3, 4, 7],
-        ];
-        TriMesh {
-            vertices,
-            triangles,
-        }
+        TriMesh::cuboid([0.0; 3], [1.0; 3])
     }
 
     /// Icosphere of radius `r` with `level` subdivisions (20 * 4^level triangles).
@@ -1724,16 +1631,7 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn ascii_stl(m: &TriMesh) -> Vec<u8> {
-        let mut s = String::from("solid cube exported\n");
-        for t in &m.triangles {
-            s += "  facet normal 0 0 0\n    outer loop\n";
-            for v in tri_coords(m, t) {
-                s += &format!("      vertex {:e} {:e} {:e}\n", v[0], v[1], v[2]);
-            }
-            s += "    endloop\n  endfacet\n";
-        }
-        s += "endsolid cube\n";
-        s.into_bytes()
+        m.to_ascii_stl("cube").into_bytes()
     }
 
     pub(crate) fn binary_stl(m: &TriMesh, header: &[u8]) -> Vec<u8> {
@@ -2205,56 +2103,26 @@ pub(crate) mod tests {
         assert!(!i.contains([0.25, 0.25, 0.5]));
     }
 
-    /// Manual check on the real pump geometry: `cargo test --release -- --ignored --nocapture`.
+    /// The shipped pump meshes (DualSPHysics 13_Pump, `launch_configs/pump/geometry/`) load
+    /// with the vertex and triangle counts and the bounding boxes their README gives: a binary
+    /// big-endian and an ASCII legacy VTK file from another code.
     #[test]
-    #[ignore]
-    fn pump_meshes() {
-        let dir = Path::new("/work/shared/data/geometry/dualsphysics_pump");
-        for name in ["pump_fixed.vtk", "pump_moving.vtk"] {
-            let t0 = std::time::Instant::now();
-            let m = TriMesh::load(&dir.join(name)).unwrap();
-            let t_load = t0.elapsed();
-            let t1 = std::time::Instant::now();
-            let idx = m.index();
-            let t_index = t1.elapsed();
-            let nonempty = (0..idx.start.len() - 1)
-                .filter(|&c| idx.start[c + 1] > idx.start[c])
-                .count();
-            println!(
-                "{name}: grid {:?}, h {:.4}, {} cell entries, {nonempty} non-empty cells",
-                idx.n,
-                idx.h,
-                idx.items.len()
-            );
-            let (lo, hi) = m.bounds();
-            let mut rng = Lcg(5);
-            let n = 200_000;
-            let pts: Vec<[f64; 3]> = (0..n)
-                .map(|_| {
-                    // Points near the surface: a random vertex plus a small offset.
-                    let v = m.vertices
-                        [(rng.next() * m.vertices.len() as f64) as usize % m.vertices.len()];
-                    [0, 1, 2].map(|a| v[a] + (rng.next() - 0.5) * 0.02)
-                })
-                .collect();
-            let t2 = std::time::Instant::now();
-            let s: f64 = pts.iter().map(|&q| idx.distance(q)).sum();
-            let t_dist = t2.elapsed();
-            let t3 = std::time::Instant::now();
-            let inside = pts.iter().filter(|&&q| idx.contains(q)).count();
-            let t_cont = t3.elapsed();
-            println!(
-                "{name}: {} vertices, {} triangles, open edges {}, bounds {lo:?}..{hi:?}, area {:.4}\n  load {:?}, index {:?}, {n} distance queries {:?} (mean {:.4}), {n} contains {:?} ({inside} inside)",
-                m.vertices.len(),
-                m.triangles.len(),
-                m.open_edges(),
-                m.area(),
-                t_load,
-                t_index,
-                t_dist,
-                s / n as f64,
-                t_cont
-            );
+    fn the_shipped_pump_meshes_load_as_their_readme_describes() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs/pump/geometry/dualsphysics_13_pump");
+        let fixed = TriMesh::load(&dir.join("pump_fixed.vtk")).unwrap();
+        assert_eq!((fixed.vertices.len(), fixed.triangles.len()), (118_075, 45_111));
+        let (lo, hi) = fixed.bounds();
+        for (got, want) in lo.iter().chain(&hi).zip([-0.3187, -0.5343, -1.0131, 0.2363, 0.2594, -0.0696]) {
+            assert!((got - want).abs() < 1e-4, "pump_fixed bounds {lo:?}..{hi:?}");
         }
+        let moving = TriMesh::load(&dir.join("pump_moving.vtk")).unwrap();
+        assert_eq!((moving.vertices.len(), moving.triangles.len()), (6_383, 12_768));
+        let (lo, hi) = moving.bounds();
+        assert!((lo[1] + 0.4307).abs() < 1e-4 && (hi[1] + 0.3447).abs() < 1e-4, "pump_moving y extent {lo:?}..{hi:?}");
+        let r = moving.vertices.iter().map(|v| ((v[0] + 0.0176).powi(2) + (v[2] + 0.7275).powi(2)).sqrt()).fold(0.0, f64::max);
+        assert!((r - 0.1616).abs() < 5e-4, "impeller radius {r}");
+        // Every vertex lies on the surface the index describes.
+        let idx = moving.index();
+        assert!(moving.vertices.iter().step_by(97).all(|&v| idx.distance(v) < 1e-9));
     }
 }

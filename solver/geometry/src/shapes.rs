@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::{cross3, dot3};
+use pumpsph_core::math::{cross3, dot3};
 
 /// A primitive shape. Distances are in metres; `sdf < 0` inside.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -42,7 +42,7 @@ pub struct Impeller2d {
     /// Blade outlet angle from the tangential direction (degrees).
     pub beta2_deg: f64,
     /// Blade thickness in particles; default 3.
-    #[serde(default = "crate::defaults::three_usize")]
+    #[serde(default = "pumpsph_core::validate::defaults::three_usize")]
     pub layers: usize,
     /// Angular position of the first blade's leading edge (degrees).
     #[serde(default)]
@@ -65,10 +65,10 @@ pub struct Volute2d {
     pub discharge_length: f64,
     /// Angle of the tongue about the centre (degrees); default -90 (tongue below the centre,
     /// discharge towards +x).
-    #[serde(default = "crate::defaults::minus_ninety")]
+    #[serde(default = "pumpsph_core::validate::defaults::minus_ninety")]
     pub tongue_deg: f64,
     /// Wall thickness in particles; default 3.
-    #[serde(default = "crate::defaults::three_usize")]
+    #[serde(default = "pumpsph_core::validate::defaults::three_usize")]
     pub layers: usize,
 }
 

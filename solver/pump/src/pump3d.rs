@@ -8,7 +8,7 @@
 //! seen from `+z` (a body axis of `+z` with positive rpm); the blades are backward-curved for
 //! that rotation.
 //!
-//! - **Blades**: the camber law of [`crate::geometry::pump2d`] (blade angle linear in radius
+//! - **Blades**: the camber law of [`crate::pump2d`] (blade angle linear in radius
 //!   from `beta1` at `d1/2` to `beta2` at `d2/2`), extruded axially between the shrouds; a
 //!   lattice node belongs to a blade when its normal distance to a camber surface,
 //!   `r |theta - theta_c(r)| sin beta(r)`, is at most `blade_layers dp / 2`.
@@ -44,8 +44,8 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use super::pump2d::Impeller2d;
-use super::shapes::Lattice;
+use crate::pump2d::Impeller2d;
+use pumpsph_geometry::shapes::Lattice;
 
 /// `[pump3d]`: design parameters of a closed centrifugal impeller and its casing (m, degrees).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -71,10 +71,10 @@ pub struct Pump3d {
     /// Blade outlet angle from the tangential direction (degrees).
     pub beta2_deg: f64,
     /// Blade thickness in particles; default 2.
-    #[serde(default = "crate::defaults::two_usize")]
+    #[serde(default = "pumpsph_core::validate::defaults::two_usize")]
     pub blade_layers: usize,
     /// Shroud thickness in particles; default 2.
-    #[serde(default = "crate::defaults::two_usize")]
+    #[serde(default = "pumpsph_core::validate::defaults::two_usize")]
     pub shroud_layers: usize,
     /// Angular position of the first blade's leading edge (degrees).
     #[serde(default)]
@@ -86,7 +86,7 @@ pub struct Pump3d {
     /// radii `d2/2 - (j + 1/2) dp`, about `dp` apart along each ring) instead of on the
     /// lattice, so that the turning shrouds are smooth. Lattice shrouds are staircases whose
     /// steps, turning at the tip speed, paddle the fluid: at dp 6 mm their rims took 38 % of
-    /// the shaft torque (VALIDATION.md section 6, session 11). Default false.
+    /// the shaft torque (docs/2026-12-16-pump-3d-zones-head-budget-drift.md). Default false.
     #[serde(default)]
     pub shroud_rings: bool,
     /// Volute base-circle diameter d3 at the tongue (m), larger than d2.
@@ -96,7 +96,7 @@ pub struct Pump3d {
     /// Radial growth of the spiral over one turn = radial size of the throat (m).
     pub throat_width: f64,
     /// Angle of the tongue about the shaft (degrees); default -90 (discharge towards +x).
-    #[serde(default = "crate::defaults::minus_ninety")]
+    #[serde(default = "pumpsph_core::validate::defaults::minus_ninety")]
     pub tongue_deg: f64,
     /// Thickness of the tongue wall between the spiral's start and the discharge channel (m).
     pub tongue_thickness: f64,
@@ -202,7 +202,7 @@ impl Pump3d {
 
     /// The first design parameter outside its allowed range, as (field, value, allowed).
     pub fn violation(&self) -> Option<(&'static str, f64, String)> {
-        use crate::scene::range_violation;
+        use pumpsph_core::validate::range_violation;
         let checks: [(&'static str, f64, f64, f64, bool); 17] = [
             ("blades", self.blades as f64, 1.0, 40.0, false),
             ("d2", self.d2, 0.0, 100.0, true),
@@ -671,7 +671,7 @@ mod tests {
         let mut blocked: HashSet<[i64; 3]> = imp_set.union(&casing_set).copied().collect();
         let (lo, hi) = p.node_box(&l, 4);
         let seed = l.node([0.0, 0.0, 0.1]);
-        let filled = crate::geometry::lattice::flood_fill(&blocked, seed, lo, hi, 3).expect("flood");
+        let filled = pumpsph_geometry::lattice::flood_fill(&blocked, seed, lo, hi, 3).expect("flood");
         let wet_set: HashSet<[i64; 3]> = wet.iter().copied().collect();
         assert!(filled.iter().all(|n| wet_set.contains(n)), "the fill leaked out of the wetted volume");
         let (end, dir) = p.discharge_end();
@@ -687,7 +687,7 @@ mod tests {
                 blocked.remove(&[hole[0], hole[1] + dr, hole[2] + dz]);
             }
         }
-        let leaked = crate::geometry::lattice::flood_fill(&blocked, seed, lo, hi, 3).expect("flood");
+        let leaked = pumpsph_geometry::lattice::flood_fill(&blocked, seed, lo, hi, 3).expect("flood");
         assert!(leaked.iter().any(|n| !wet_set.contains(n)));
     }
 
@@ -707,7 +707,7 @@ mod tests {
                 q[0].hypot(q[1]) > 0.5 * p.d2 - 0.5 * dp
             }));
             let filled: HashSet<[i64; 3]> =
-                crate::geometry::lattice::flood_fill(&blocked, l.node([0.0, 0.0, 0.1]), lo, hi, 3).expect("flood").into_iter().collect();
+                pumpsph_geometry::lattice::flood_fill(&blocked, l.node([0.0, 0.0, 0.1]), lo, hi, 3).expect("flood").into_iter().collect();
             let camber = p.blade_profile().camber(400);
             let r = 0.5 * p.d2 - 2.0 * dp;
             let i = ((r - 0.5 * p.d1) / (0.5 * (p.d2 - p.d1)) * 400.0).round() as usize;

@@ -3,13 +3,13 @@
 use std::collections::HashSet;
 
 use super::description::{PartSpec, Scene};
-use super::dynamic::AnySimulation;
-use crate::error::{Result, SolverError};
-use crate::geometry::shapes::{tank_walls, Lattice, Region};
-use crate::math::{Dim, D2, D3};
-use crate::neighbours::Periodicity;
-use crate::params::{Numerics, Physics};
-use crate::simulation::{Setup, Simulation};
+use pumpsph_core::DynSimulation;
+use pumpsph_core::error::{Result, SolverError};
+use pumpsph_geometry::shapes::{tank_walls, Lattice, Region};
+use pumpsph_core::math::{Dim, D2, D3};
+use pumpsph_core::neighbours::Periodicity;
+use pumpsph_core::params::{Numerics, Physics};
+use pumpsph_core::simulation::{Setup, Simulation};
 
 impl Scene {
     /// The solver setup described by this scene.
@@ -54,8 +54,8 @@ impl Scene {
     }
 
     fn part_nodes(&self, body: usize, part: usize, spec: &PartSpec, lat: &Lattice) -> Result<Vec<[i64; 3]>> {
-        let raster = |segs: &[crate::geometry::pump2d::Segment]| {
-            crate::geometry::lattice::segments_to_points(segs, [lat.origin[0], lat.origin[1]], lat.dp)
+        let raster = |segs: &[pumpsph_pump::pump2d::Segment]| {
+            pumpsph_geometry::lattice::segments_to_points(segs, [lat.origin[0], lat.origin[1]], lat.dp)
         };
         Ok(match spec {
             PartSpec::TankWalls { lo, hi, layers, open, outside } => tank_walls(lat, *lo, *hi, *layers, open, *outside),
@@ -80,7 +80,7 @@ impl Scene {
                 }
             }
             PartSpec::Mesh { layers, slice_point, slice_normal, slice_x, .. } => {
-                use crate::geometry::lattice as gl;
+                use pumpsph_geometry::lattice as gl;
                 let mesh = spec.placed_mesh(&self.base_dir).expect("a mesh part")?;
                 if lat.dim == 2 {
                     let field = format!("bodies[{body}].parts[{part}]");
@@ -162,7 +162,7 @@ impl Scene {
             let mut nodes: Vec<[i64; 3]> = if let Some(fl) = &f.flood {
                 let lo = lat.node(fl.lo);
                 let hi = lat.node(fl.hi);
-                crate::geometry::lattice::flood_fill(&occupied, lat.node(fl.seed), lo, hi, lat.dim)?
+                pumpsph_geometry::lattice::flood_fill(&occupied, lat.node(fl.seed), lo, hi, lat.dim)?
             } else {
                 Vec::new()
             };
@@ -232,7 +232,7 @@ impl Scene {
 
 impl Scene {
     /// [`Scene::apply_profiles`] for a dimension-erased simulation.
-    pub fn apply_profiles_dyn(&self, sim: &mut dyn crate::scene::dynamic::DynSimulation, t: f64) -> Result<()> {
+    pub fn apply_profiles_dyn(&self, sim: &mut dyn DynSimulation, t: f64) -> Result<()> {
         for b in &self.bodies {
             if let (Some(p), Some(id)) = (&b.profile, sim.body_id(&b.name)) {
                 sim.set_body_motion(id, p.omega_at(t), p.velocity)?;
@@ -243,8 +243,8 @@ impl Scene {
 }
 
 /// Lattice nodes of a zone's buffer: within the zone depth behind its surface.
-fn buffer_nodes(z: &crate::open_boundary::OpenBoundarySpec, lat: &crate::geometry::shapes::Lattice) -> Vec<[i64; 3]> {
-    use crate::open_boundary::ZoneSurface;
+fn buffer_nodes(z: &pumpsph_core::open_boundary::OpenBoundarySpec, lat: &pumpsph_geometry::shapes::Lattice) -> Vec<[i64; 3]> {
+    use pumpsph_core::open_boundary::ZoneSurface;
     let depth = z.layers as f64 * lat.dp;
     let (c, r) = match z.surface {
         ZoneSurface::Plane { point, half_width, .. } => (point, half_width + depth),
@@ -272,7 +272,7 @@ fn in_one_period(domain: &super::description::DomainSpec, p: [f64; 3], dim: usiz
 }
 
 /// Build the simulation a scene describes, in its dimension.
-pub fn build(scene: &Scene) -> Result<AnySimulation> {
+pub fn build(scene: &Scene) -> Result<Box<dyn DynSimulation>> {
     Ok(match scene.scene.dimensions {
         2 => Box::new(scene.build_into::<D2>()?),
         _ => Box::new(scene.build_into::<D3>()?),

@@ -4,11 +4,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SolverError};
-use crate::geometry::shapes::Shape;
-use crate::kernels::KernelKind;
-use crate::measure::{Section, SectionShape};
-use crate::params::{Checks, DensityDiffusion, Integrator, Shifting, TimeStep, Viscosity};
+use pumpsph_core::error::{Result, SolverError};
+use pumpsph_core::validate::range_violation;
+use pumpsph_geometry::shapes::Shape;
+use pumpsph_core::kernels::KernelKind;
+use pumpsph_core::measure::{Section, SectionShape};
+use pumpsph_core::params::{Checks, DensityDiffusion, Integrator, Shifting, TimeStep, Viscosity};
 
 /// A whole scene file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,10 +43,10 @@ pub struct Scene {
     pub sections: Vec<Section>,
     /// Inlet and outlet zones.
     #[serde(default)]
-    pub open_boundaries: Vec<crate::open_boundary::OpenBoundarySpec>,
+    pub open_boundaries: Vec<pumpsph_core::open_boundary::OpenBoundarySpec>,
     /// Design parameters of a parametric 3D pump, used by `impeller3d` and `casing3d` parts.
     #[serde(default)]
-    pub pump3d: Option<crate::geometry::pump3d::Pump3d>,
+    pub pump3d: Option<pumpsph_pump::pump3d::Pump3d>,
     /// Outputs.
     #[serde(default)]
     pub output: OutputSpec,
@@ -204,6 +205,11 @@ pub struct ChecksSpec {
     /// Largest fraction of fluid that may leave the domain; default 0.05.
     #[serde(default = "default_lost")]
     pub max_lost_fraction: f64,
+    /// Largest particle count the scene may build, checked against an estimate before anything
+    /// is allocated (see [`Scene::particle_estimate`]); default 20 million (about 8 GB while
+    /// building).
+    #[serde(default = "default_max_particles")]
+    pub max_particles: u64,
 }
 
 fn default_band() -> [f64; 2] {
@@ -215,10 +221,25 @@ fn default_pen() -> f64 {
 fn default_lost() -> f64 {
     0.05
 }
+fn default_max_particles() -> u64 {
+    20_000_000
+}
+
+/// Bytes per particle a build and its first steps take at most (particle state, the lattice's
+/// occupancy set, the cell grid and the interaction outputs), for the estimate in errors.
+pub const BUILD_BYTES_PER_PARTICLE: f64 = 400.0;
+
+/// Wall layers a scene may place beyond its domain box on each side, for the estimate.
+const ESTIMATE_MARGIN_LAYERS: f64 = 8.0;
 
 impl Default for ChecksSpec {
     fn default() -> Self {
-        Self { density_band: default_band(), penetration_fraction: default_pen(), max_lost_fraction: default_lost() }
+        Self {
+            density_band: default_band(),
+            penetration_fraction: default_pen(),
+            max_lost_fraction: default_lost(),
+            max_particles: default_max_particles(),
+        }
     }
 }
 
@@ -259,7 +280,7 @@ pub enum PartSpec {
         /// Upper corner (m).
         hi: [f64; 3],
         /// Wall thickness in particles (1-10); default 1.
-        #[serde(default = "crate::defaults::one_usize")]
+        #[serde(default = "pumpsph_core::validate::defaults::one_usize")]
         layers: usize,
         /// Open faces: "-x", "+x", "-y", "+y", "-z", "+z".
         #[serde(default)]
@@ -286,13 +307,13 @@ pub enum PartSpec {
         #[serde(default)]
         minus: Vec<Shape>,
         /// Thickness in particles (1-10); default 1.
-        #[serde(default = "crate::defaults::one_usize")]
+        #[serde(default = "pumpsph_core::validate::defaults::one_usize")]
         layers: usize,
     },
     /// 2D only: the blades of a parametric impeller (see `geometry::pump2d`).
-    Impeller2d(crate::geometry::pump2d::Impeller2d),
+    Impeller2d(pumpsph_pump::pump2d::Impeller2d),
     /// 2D only: a parametric spiral volute with tongue and discharge channel.
-    Volute2d(crate::geometry::pump2d::Volute2d),
+    Volute2d(pumpsph_pump::pump2d::Volute2d),
     /// 3D only: the blades and shrouds of the scene's `[pump3d]` impeller (see
     /// `geometry::pump3d`). The body's axis must be +z.
     Impeller3d {},
@@ -300,7 +321,7 @@ pub enum PartSpec {
     /// `[pump3d]`, `layers` particles thick.
     Casing3d {
         /// Wall thickness in particles (1-10); default 2.
-        #[serde(default = "crate::defaults::two_usize")]
+        #[serde(default = "pumpsph_core::validate::defaults::two_usize")]
         layers: usize,
     },
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
@@ -317,7 +338,7 @@ pub enum PartSpec {
         #[serde(default)]
         translate: [f64; 3],
         /// Wall thickness in particles (1-10); default 1.
-        #[serde(default = "crate::defaults::one_usize")]
+        #[serde(default = "pumpsph_core::validate::defaults::one_usize")]
         layers: usize,
         /// In 2D: the mesh is sliced by the plane through this point with normal
         /// `slice_normal`, `slice_x` giving the 2D x direction.
@@ -340,9 +361,9 @@ impl PartSpec {
     ///
     /// # Errors
     /// The mesh file's read or parse error.
-    pub fn placed_mesh(&self, base_dir: &Path) -> Option<Result<crate::geometry::mesh::TriMesh>> {
+    pub fn placed_mesh(&self, base_dir: &Path) -> Option<Result<pumpsph_geometry::mesh::TriMesh>> {
         let PartSpec::Mesh { path, scale, rotate_deg, translate, .. } = self else { return None };
-        Some(crate::geometry::mesh::TriMesh::load(&base_dir.join(path)).map(|m| m.transformed(*scale, *rotate_deg, *translate)))
+        Some(pumpsph_geometry::mesh::TriMesh::load(&base_dir.join(path)).map(|m| m.transformed(*scale, *rotate_deg, *translate)))
     }
 }
 
@@ -353,7 +374,7 @@ pub struct BodySpec {
     /// Unique name.
     pub name: String,
     /// `fixed` or `moving`.
-    pub motion: crate::bodies::BodyMotionKind,
+    pub motion: pumpsph_core::bodies::BodyMotionKind,
     /// Rotation centre / torque reference point (m).
     #[serde(default)]
     pub center: [f64; 3],
@@ -505,18 +526,6 @@ impl Default for RunSpec {
     }
 }
 
-/// The range rule every scene and node configuration value is checked with: `v` finite and in
-/// `(lo, hi]` (`open_lo`) or `[lo, hi]`. Returns the "allowed" text for the error when it is not.
-pub fn range_violation(v: f64, lo: f64, hi: f64, open_lo: bool) -> Option<String> {
-    let ok = v.is_finite() && if open_lo { v > lo } else { v >= lo } && v <= hi;
-    if ok {
-        None
-    } else {
-        let b = if open_lo { "(" } else { "[" };
-        Some(format!("must be in {b}{lo}, {hi}]"))
-    }
-}
-
 struct Checker<'a> {
     file: &'a str,
 }
@@ -584,6 +593,17 @@ impl Scene {
     /// Serialise back to TOML (what the node stores as MCAP metadata).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
+    }
+
+    /// An upper bound of the particles the scene builds, computed from the domain box and the
+    /// spacing alone, before anything is allocated: the lattice nodes of the domain grown by
+    /// the wall layers a scene may put beyond it (fluid fills lattice nodes, walls take about
+    /// one particle per node they cover). Bodies placed far outside the domain are not counted.
+    pub fn particle_estimate(&self) -> f64 {
+        let (dm, dp) = (&self.domain, self.numerics.dp);
+        (0..self.scene.dimensions.min(3))
+            .map(|k| ((dm.hi[k] - dm.lo[k]) / dp).max(0.0).ceil() + 1.0 + 2.0 * ESTIMATE_MARGIN_LAYERS)
+            .product()
     }
 
     /// Check every value against its allowed range.
@@ -663,6 +683,22 @@ impl Scene {
         }
         c.range("checks.penetration_fraction", ch.penetration_fraction, 0.0, 1.0, false)?;
         c.range("checks.max_lost_fraction", ch.max_lost_fraction, 0.0, 1.0, false)?;
+        c.range("checks.max_particles", ch.max_particles as f64, 0.0, 1e10, true)?;
+        let estimate = self.particle_estimate();
+        if estimate > ch.max_particles as f64 {
+            let ext: Vec<String> = (0..d).map(|k| format!("{}", dm.hi[k] - dm.lo[k])).collect();
+            return Err(c.err(
+                "numerics.dp",
+                n.dp,
+                &format!(
+                    "the lattice of the domain ({} m) at this spacing holds up to {estimate:.3e} particles (about {:.3e} GB to build), \
+                     above checks.max_particles = {}: check the spacing's unit, or raise checks.max_particles",
+                    ext.join(" x "),
+                    estimate * BUILD_BYTES_PER_PARTICLE / 1e9,
+                    ch.max_particles
+                ),
+            ));
+        }
         let mut names = std::collections::HashSet::new();
         for (i, b) in self.bodies.iter().enumerate() {
             if !names.insert(b.name.as_str()) {
@@ -749,7 +785,7 @@ impl Scene {
                 }
             }
             if let Some(pr) = &b.profile {
-                if b.motion == crate::bodies::BodyMotionKind::Fixed {
+                if b.motion == pumpsph_core::bodies::BodyMotionKind::Fixed {
                     return Err(c.err(&format!("bodies[{i}].profile"), "set", "only moving bodies take a profile"));
                 }
                 for (k, w) in pr.rpm.windows(2).enumerate() {
@@ -838,7 +874,7 @@ impl Scene {
 
 impl Scene {
     fn validate_open_boundaries(&self, c: &Checker<'_>, bodies: &std::collections::HashSet<&str>) -> Result<()> {
-        use crate::open_boundary::{ZoneKind, ZoneSurface, ZoneVelocity};
+        use pumpsph_core::open_boundary::{ZoneKind, ZoneSurface, ZoneVelocity};
         let d = self.scene.dimensions;
         let h = self.numerics.coefh * (d as f64).sqrt() * self.numerics.dp;
         let min_layers = (2.0 * h / self.numerics.dp - 1e-9).ceil();

@@ -3,9 +3,9 @@
 
 mod common;
 
-use pumpsph_solver::scene::build;
+use pumpsph_scene::build;
 
-fn run_steps(sim: &mut pumpsph_solver::scene::AnySimulation, scene: &pumpsph_solver::scene::Scene, n: usize) {
+fn run_steps(sim: &mut Box<dyn pumpsph_core::DynSimulation>, scene: &pumpsph_scene::Scene, n: usize) {
     for _ in 0..n {
         let t = sim.time();
         for b in &scene.bodies {

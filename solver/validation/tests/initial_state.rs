@@ -2,8 +2,8 @@
 
 mod common;
 
-use pumpsph_solver::analytic::{tait_b_coefficient, tait_density_from_pressure};
-use pumpsph_solver::scene::build;
+use pumpsph_validation::reference::{tait_b_coefficient, tait_density_from_pressure};
+use pumpsph_scene::build;
 
 #[test]
 fn initial_pressure_sets_fluid_and_walls_alone_and_with_the_hydrostatic_column() {
@@ -32,14 +32,14 @@ fn initial_pressure_sets_fluid_and_walls_alone_and_with_the_hydrostatic_column()
     // Bad values are refused with the field named.
     let text = std::fs::read_to_string(common::config("validation/still_water_2d.toml")).expect("read");
     let bad = text.replace("hydrostatic_surface = 0.305", "hydrostatic_surface = 0.305\npressure = -1.0");
-    let err = pumpsph_solver::scene::Scene::from_toml(&bad, "bad.toml", std::path::Path::new(".")).expect_err("negative pressure");
+    let err = pumpsph_scene::Scene::from_toml(&bad, "bad.toml", std::path::Path::new(".")).expect_err("negative pressure");
     assert!(err.to_string().contains("initial.pressure"), "{err}");
 }
 
 #[test]
 fn a_wet_bed_and_the_floor_under_it_start_at_the_beds_depth_not_the_reservoirs() {
-    use pumpsph_solver::math::VectorOps;
-    use pumpsph_solver::D2;
+    use pumpsph_core::math::VectorOps;
+    use pumpsph_core::D2;
     // The 2D wet dam break: reservoir 0.4 x 0.3 m, bed 1 cm deep beyond x = 0.4 (fluid[1],
     // which the scene gives its own surface; removed below to show what that changes).
     let with_bed_surface = |z: Option<f64>| {
@@ -95,6 +95,6 @@ fn a_wet_bed_and_the_floor_under_it_start_at_the_beds_depth_not_the_reservoirs()
     let text = std::fs::read_to_string(common::config("validation/wet_dambreak_2d.toml")).expect("read");
     let bad = text.replacen("hydrostatic_surface = 0.01", "hydrostatic_surface = nan", 1);
     assert_ne!(bad, text, "the bed region's surface");
-    let err = pumpsph_solver::scene::Scene::from_toml(&bad, "bad.toml", std::path::Path::new(".")).expect_err("NaN surface");
+    let err = pumpsph_scene::Scene::from_toml(&bad, "bad.toml", std::path::Path::new(".")).expect_err("NaN surface");
     assert!(err.to_string().contains("fluid[1].hydrostatic_surface"), "{err}");
 }

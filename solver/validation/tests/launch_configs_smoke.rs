@@ -2,7 +2,7 @@
 
 mod common;
 
-use pumpsph_solver::scene::{build, Scene};
+use pumpsph_scene::{build, Scene};
 
 fn scene_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else { return };
@@ -27,24 +27,19 @@ fn every_scene_in_launch_configs_runs_a_step() {
     files.sort();
     assert!(files.len() >= 5, "expected the validation scenes, found {files:?}");
     for f in &files {
-        let scene = match Scene::load(f) {
-            Ok(s) => s,
-            // Scenes that use the paper's pump geometry read it from ../shared, which a checkout
-            // need not have: they are skipped (not failed) when it is absent.
-            Err(e) if e.to_string().contains("shared/data/geometry") && e.to_string().contains("file not found") => {
-                println!("skipping {}: {e}", f.display());
-                continue;
-            }
-            Err(e) => panic!("{e}"),
-        };
-        if scene.fluid.iter().any(|fl| fl.flood.is_some()) && std::env::var_os("PUMPSPH_SMOKE_ALL").is_none() {
-            // Mesh-flood scenes with millions of particles are built in their own tests.
-            println!("skipping build of {} (set PUMPSPH_SMOKE_ALL=1)", f.display());
-            continue;
-        }
+        let scene = Scene::load(f).unwrap_or_else(|e| panic!("{e}"));
+        let t0 = std::time::Instant::now();
         let mut sim = build(&scene).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         sim.step().unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-        println!("{}: {} fluid + {} boundary particles, dt = {:.3e} s", f.display(), sim.fluid_count(), sim.boundary_count(), sim.dt());
+        assert!(sim.fluid_count() > 0 && sim.dt() > 0.0 && sim.time() > 0.0, "{}: no fluid or no step", f.display());
+        println!(
+            "{}: {} fluid + {} boundary particles, dt = {:.3e} s, built and stepped in {:.1} s",
+            f.display(),
+            sim.fluid_count(),
+            sim.boundary_count(),
+            sim.dt(),
+            t0.elapsed().as_secs_f64()
+        );
     }
 }
 
@@ -67,14 +62,13 @@ fn pump_2d_flood_stays_inside_the_casing_at_every_study_spacing() {
 
 /// Every impeller given as a mesh in launch_configs/ turns with its blades swept back: for each
 /// moving body of a 3D scene with mesh parts and an rpm profile, the blade sweep of its meshes
-/// (`TriMesh::blade_sweep`) about the body's axis, signed by the profile's top speed, is not
+/// (`pumpsph_pump::blade_sweep`) about the body's axis, signed by the profile's top speed, is not
 /// clearly negative; meshes with no clear sense (|sweep| < 0.5: paddles, stirrers) are not
-/// judged. The paper's pump scene turned its impeller about -y until session 28,
-/// which runs DualSPHysics 13_Pump's backward-curved blades forward (sweep -0.92). Scenes whose
-/// meshes are absent (../shared) are skipped, as in the smoke test.
+/// judged. The paper's pump scene once turned its impeller about -y, which runs DualSPHysics
+/// 13_Pump's backward-curved blades forward (sweep -0.92).
 #[test]
 fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
-    use pumpsph_solver::bodies::BodyMotionKind;
+    use pumpsph_core::bodies::BodyMotionKind;
     let mut files = Vec::new();
     scene_files(&common::config(""), &mut files);
     files.sort();
@@ -90,7 +84,7 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
             for (k, part) in b.parts.iter().enumerate() {
                 let Some(mesh) = part.placed_mesh(&scene.base_dir) else { continue };
                 let mesh = mesh.unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-                let Some(sweep) = mesh.blade_sweep(b.center, b.axis) else { continue };
+                let Some(sweep) = pumpsph_pump::blade_sweep::blade_sweep(&mesh, b.center, b.axis) else { continue };
                 let sweep = sweep * top.signum();
                 println!("{}: body {} part {k}: blade sweep {sweep:+.3} at {top} rpm", f.display(), b.name);
                 if sweep.abs() < 0.5 {
@@ -101,10 +95,8 @@ fn every_mesh_impeller_in_launch_configs_turns_with_its_blades_swept_back() {
             }
         }
     }
-    // Without ../shared there is no mesh impeller to check; with it, the paper's pump is one.
-    if std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/geometry/dualsphysics_pump/pump_moving.vtk").is_file() {
-        assert!(checked >= 1, "the paper's pump impeller was not checked");
-    }
+    // The paper's pump (launch_configs/pump/dualsphysics_pump_3d.toml) is one.
+    assert!(checked >= 1, "the paper's pump impeller was not checked");
 }
 
 /// The `.toml` files directly in `dir`, sorted.
@@ -125,8 +117,8 @@ fn every_combined_study_matches_its_committed_table() {
     assert!(!files.is_empty(), "no combined studies in {}", dir.display());
     let out = std::env::temp_dir().join(format!("pumpsph-combined-{}", std::process::id()));
     for f in &files {
-        let spec = pumpsph_solver::study::CombineSpec::load(f).unwrap_or_else(|e| panic!("{e}"));
-        pumpsph_solver::study::combine_studies(f, &out).unwrap_or_else(|e| panic!("{e}"));
+        let spec = pumpsph_validation::study::CombineSpec::load(f).unwrap_or_else(|e| panic!("{e}"));
+        pumpsph_validation::study::combine_studies(f, &out).unwrap_or_else(|e| panic!("{e}"));
         let name = &spec.combined.name;
         let fresh = std::fs::read_to_string(out.join(format!("{name}.csv"))).expect("combined table");
         let committed_path = dir.join("../../../docs/studies").join(format!("{name}.csv"));
@@ -146,14 +138,7 @@ fn every_study_file_resolves_every_variant() {
     assert!(files.len() >= 10, "expected the shipped studies, found {files:?}");
     let mut variants = 0;
     for f in &files {
-        match pumpsph_solver::study::check_study(f) {
-            Ok(v) => variants += v.len(),
-            // The paper's pump geometry lives in ../shared, which a checkout need not have.
-            Err(e) if e.to_string().contains("shared/data/geometry") && e.to_string().contains("file not found") => {
-                println!("skipping {}: {e}", f.display());
-            }
-            Err(e) => panic!("{}: {e}", f.display()),
-        }
+        variants += pumpsph_validation::study::check_study(f).unwrap_or_else(|e| panic!("{}: {e}", f.display())).len();
     }
     println!("{} study files, {variants} variants", files.len());
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use pumpsph_solver::runner::{run_scene, RunOptions};
+use pumpsph_scene::batch::{run_scene, RunOptions};
 
 fn tmpdir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("pumpsph-runner-{name}-{}", std::process::id()));

@@ -1,7 +1,7 @@
 //! Checkpoints: the full state, so that a restarted run continues bit for bit.
 //!
 //! Layout: magic `PUMPSPH-CKPT`, format version (u32 LE), dimension (u32), then a
-//! length-prefixed JSON block (setup, bodies, clock) and length-prefixed little-endian arrays
+//! length-prefixed JSON block (setup, bodies, run state) and length-prefixed little-endian arrays
 //! of both particle sets, then an FNV-1a 64 checksum of everything before it. Floats in the JSON
 //! are written in shortest round-trip form, so they read back exactly.
 
@@ -14,7 +14,7 @@ use crate::bodies::Body;
 use crate::error::{Result, SolverError};
 use crate::math::{Dim, Real, SymTensor, VectorOps};
 use crate::particles::ParticleSet;
-use crate::simulation::{Clock, Setup, Simulation};
+use crate::simulation::{RunState, Setup, Simulation};
 
 const MAGIC: &[u8; 12] = b"PUMPSPH-CKPT";
 const VERSION: u32 = 1;
@@ -23,13 +23,14 @@ const VERSION: u32 = 1;
 struct Meta {
     setup: Setup,
     bodies: Vec<Body>,
-    clock: Clock,
+    #[serde(rename = "clock")]
+    run: RunState,
     #[serde(default)]
     open: Vec<crate::open_boundary::OpenBoundaryState>,
 }
 
 /// FNV-1a 64 of `bytes`.
-pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for b in bytes {
         h ^= *b as u64;
@@ -84,7 +85,7 @@ fn arrays<D: Dim>(sim: &Simulation<D>) -> Vec<u8> {
 
 /// Serialise the full state.
 pub fn write<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Result<()> {
-    let meta = Meta { setup: sim.setup().clone(), bodies: sim.bodies.clone(), clock: sim.clock.clone(), open: sim.open.clone() };
+    let meta = Meta { setup: sim.setup().clone(), bodies: sim.bodies.clone(), run: sim.run.clone(), open: sim.open.clone() };
     let text = serde_json::to_string(&meta).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
     let mut buf = Vec::new();
     buf.extend_from_slice(MAGIC);
@@ -97,27 +98,44 @@ pub fn write<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Result<()> {
     w.write_all(&buf)
 }
 
-/// A fingerprint of the particle state and clock (FNV-1a over the checkpoint arrays).
+/// A fingerprint of the particle state, time and step (FNV-1a over the checkpoint arrays).
 pub fn state_hash<D: Dim>(sim: &Simulation<D>) -> u64 {
     let mut a = arrays(sim);
-    a.extend_from_slice(&sim.clock.time.to_le_bytes());
-    a.extend_from_slice(&sim.clock.step.to_le_bytes());
+    a.extend_from_slice(&sim.run.time.to_le_bytes());
+    a.extend_from_slice(&sim.run.step.to_le_bytes());
     fnv1a(&a)
 }
 
 /// A little-endian reader over a file's bytes whose errors name the file (also the study's
 /// resume files).
-pub(crate) struct Reader<'a> {
+pub struct Reader<'a> {
     pub(crate) bytes: &'a [u8],
     pub(crate) at: usize,
     pub(crate) path: &'a Path,
 }
 
 impl<'a> Reader<'a> {
-    pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
+    /// A reader over `bytes`, read from `path` (named in its errors).
+    pub fn new(bytes: &'a [u8], path: &'a Path) -> Self {
+        Reader { bytes, at: 0, path }
+    }
+
+    /// Bytes read so far.
+    pub fn position(&self) -> usize {
+        self.at
+    }
+
+    /// Bytes left to read.
+    pub fn remaining(&self) -> usize {
+        self.bytes.len() - self.at
+    }
+
+    /// A checkpoint error at this file.
+    pub fn err(&self, reason: impl Into<String>) -> SolverError {
         SolverError::Checkpoint { path: self.path.to_path_buf(), reason: reason.into() }
     }
-    pub(crate) fn take(&mut self, n: usize) -> Result<&'a [u8]> {
+    /// The next `n` bytes, or an error naming the file when it is shorter.
+    pub fn take(&mut self, n: usize) -> Result<&'a [u8]> {
         if self.bytes.len() - self.at < n {
             return Err(self.err(format!("truncated at byte {}", self.at)));
         }
@@ -125,11 +143,13 @@ impl<'a> Reader<'a> {
         self.at += n;
         Ok(s)
     }
-    pub(crate) fn u32(&mut self) -> Result<u32> {
+    /// The next little-endian u32.
+    pub fn u32(&mut self) -> Result<u32> {
         let b = self.take(4)?;
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
-    pub(crate) fn block(&mut self) -> Result<&'a [u8]> {
+    /// The next length-prefixed block.
+    pub fn block(&mut self) -> Result<&'a [u8]> {
         let b = self.take(8)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(b);
@@ -237,7 +257,7 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     sim.fluid = fluid;
     sim.bound = bound;
     sim.bodies = meta.bodies;
-    sim.clock = meta.clock;
+    sim.run = meta.run;
     sim.open = meta.open;
     Ok(())
 }

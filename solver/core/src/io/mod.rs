@@ -1,5 +1,4 @@
 //! Writers and readers. Writers take a `Write`; the caller owns files.
 
 pub mod checkpoint;
-pub mod csv;
 pub mod vtk;

@@ -16,8 +16,11 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Standard gravity (m/s^2), the `g` in the definition of head.
-pub const G_HEAD: f64 = 9.81;
+/// The `g` in the definition of head, `H = (p_d - p_s) / (rho g) + (v_d^2 - v_s^2) / (2 g) + dz`
+/// (m/s^2): 9.81, the gravity of the pump scenes and of DualSPHysics's cases, so that a head
+/// and the scene's hydrostatics use one `g`. Not standard gravity (9.80665): with it every
+/// head would read 0.03 % above the same pressures' hydrostatic height in the scene.
+pub const G_HEAD_DEFINITION: f64 = 9.81;
 
 /// Impeller outlet data for the Euler estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -36,7 +39,7 @@ impl EulerGeometry {
     /// (0, 1000] m, beta2 in (0, 180) degrees. Study and node files check it on load.
     pub fn violation(&self) -> Option<(&'static str, f64, String)> {
         for (field, v) in [("d2", self.d2), ("b", self.b)] {
-            if let Some(allowed) = crate::scene::range_violation(v, 0.0, 1e3, true) {
+            if let Some(allowed) = crate::validate::range_violation(v, 0.0, 1e3, true) {
                 return Some((field, v, allowed));
             }
         }
@@ -92,10 +95,10 @@ pub struct PumpPoint {
 impl PumpReading {
     /// Head, powers and efficiency (see the module doc).
     pub fn point(&self, rho0: f64, euler: Option<&EulerGeometry>) -> PumpPoint {
-        let head = (self.p_discharge - self.p_suction) / (rho0 * G_HEAD)
-            + (self.v_discharge * self.v_discharge - self.v_suction * self.v_suction) / (2.0 * G_HEAD)
+        let head = (self.p_discharge - self.p_suction) / (rho0 * G_HEAD_DEFINITION)
+            + (self.v_discharge * self.v_discharge - self.v_suction * self.v_suction) / (2.0 * G_HEAD_DEFINITION)
             + self.dz;
-        let hydraulic_power = rho0 * G_HEAD * self.q_discharge * head;
+        let hydraulic_power = rho0 * G_HEAD_DEFINITION * self.q_discharge * head;
         let shaft_power = -self.torque * self.omega;
         let efficiency = if shaft_power > 0.0 { hydraulic_power / shaft_power } else { f64::NAN };
         let euler_power = euler.map_or(f64::NAN, |e| e.power(rho0, self.q_discharge, self.omega));
@@ -127,7 +130,7 @@ mod tests {
         let q = 143.03 / 3600.0;
         let r = PumpReading {
             p_suction: 1.0e5,
-            p_discharge: 1.0e5 + 1000.0 * G_HEAD * 33.865,
+            p_discharge: 1.0e5 + 1000.0 * G_HEAD_DEFINITION * 33.865,
             v_suction: 2.0,
             v_discharge: 2.0,
             q_discharge: q,
@@ -137,13 +140,13 @@ mod tests {
         };
         let p = r.point(1000.0, None);
         assert!((p.head - 33.865).abs() < 1e-9);
-        assert!((p.hydraulic_power - 1000.0 * G_HEAD * q * 33.865).abs() < 1e-6);
+        assert!((p.hydraulic_power - 1000.0 * G_HEAD_DEFINITION * q * 33.865).abs() < 1e-6);
         assert!((p.shaft_power - 17370.0).abs() < 1e-6);
         assert!((p.efficiency - p.hydraulic_power / 17370.0).abs() < 1e-12);
         assert!(p.euler_power.is_nan());
         // Velocity head and elevation enter with their signs.
         let r2 = PumpReading { v_discharge: 4.0, dz: 0.5, ..r };
-        assert!((r2.point(1000.0, None).head - (33.865 + (16.0 - 4.0) / (2.0 * G_HEAD) + 0.5)).abs() < 1e-9);
+        assert!((r2.point(1000.0, None).head - (33.865 + (16.0 - 4.0) / (2.0 * G_HEAD_DEFINITION) + 0.5)).abs() < 1e-9);
     }
 
     /// Euler's equation for the catalogue impeller at the catalogue point: u2 = 24.22 m/s,

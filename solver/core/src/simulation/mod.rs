@@ -43,6 +43,17 @@ macro_rules! views {
     };
 }
 
+mod checks;
+mod diagnostics;
+mod forces;
+mod integrators;
+mod motion;
+mod shifting;
+mod time_step;
+
+#[cfg(test)]
+mod tests;
+
 /// Everything needed to build a [`Simulation`] apart from particles and bodies.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Setup {
@@ -87,14 +98,21 @@ pub struct StepInfo {
     pub events: Vec<Event>,
 }
 
-/// Persistent integrator state that must survive a checkpoint.
+/// The run's scalar state beside the particles, all of which a checkpoint must carry: time,
+/// step count and last step, the fluid particles lost and built, and the next particle id.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub(crate) struct Clock {
+pub(crate) struct RunState {
+    /// Simulated time (s).
     pub time: f64,
+    /// Steps taken.
     pub step: u64,
+    /// The last step (s).
     pub dt: f64,
+    /// Fluid particles removed so far (left the domain).
     pub lost: usize,
+    /// Fluid particles at the start, the base of the lost-particle limit.
     pub initial_fluid: usize,
+    /// The id the next created particle gets (inlets create particles).
     pub next_id: u32,
 }
 
@@ -109,7 +127,7 @@ pub struct Simulation<D: Dim> {
     pub(crate) bound: ParticleSet<D>,
     /// Bodies, indexed by [`BodyId`].
     pub(crate) bodies: Vec<Body>,
-    pub(crate) clock: Clock,
+    pub(crate) run: RunState,
     grid: CellGrid,
     pub(crate) fluid_out: Vec<FluidOut<D>>,
     /// Run the gather form of the fluid loop even where the symmetric one applies (tests).
@@ -145,7 +163,7 @@ impl<D: Dim> Simulation<D> {
             fluid: ParticleSet::default(),
             bound: ParticleSet::default(),
             bodies: Vec::new(),
-            clock: Clock::default(),
+            run: RunState::default(),
             grid: CellGrid::default(),
             fluid_out: Vec::new(),
             force_gather: false,
@@ -189,11 +207,11 @@ impl<D: Dim> Simulation<D> {
     pub fn add_fluid(&mut self, positions: &[[f64; 3]], vel: [f64; 3]) {
         let v = D::narrow(D::P::from3(vel));
         for p in positions {
-            let id = self.clock.next_id;
-            self.clock.next_id += 1;
+            let id = self.run.next_id;
+            self.run.next_id += 1;
             self.fluid.push(D::P::from3(*p), v, self.consts.rho0, id, 0);
         }
-        self.clock.initial_fluid = self.fluid.len();
+        self.run.initial_fluid = self.fluid.len();
     }
 
     /// Add boundary particles of `body` at `positions` (m).
@@ -203,8 +221,8 @@ impl<D: Dim> Simulation<D> {
         };
         b.particle_count += positions.len();
         for p in positions {
-            let id = self.clock.next_id;
-            self.clock.next_id += 1;
+            let id = self.run.next_id;
+            self.run.next_id += 1;
             self.bound.push(D::P::from3(*p), D::V::ZERO, self.consts.rho0, id, body as u16);
         }
         Ok(())
@@ -365,22 +383,22 @@ impl<D: Dim> Simulation<D> {
 
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
-        self.clock.time
+        self.run.time
     }
 
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
-        self.clock.step
+        self.run.step
     }
 
     /// The last step size (s).
     pub fn dt(&self) -> f64 {
-        self.clock.dt
+        self.run.dt
     }
 
     /// Fluid particles removed so far because they left the domain.
     pub fn particles_lost(&self) -> usize {
-        self.clock.lost
+        self.run.lost
     }
 
     /// Accumulated wall time per phase.
@@ -418,90 +436,14 @@ impl<D: Dim> Simulation<D> {
         }
         let t0 = Instant::now();
         self.remove_escaped(&mut events)?;
-        self.update_open_boundaries(self.clock.dt);
+        self.update_open_boundaries(self.run.dt);
         self.check_state()?;
         self.times.integration += t0.elapsed().as_secs_f64();
-        Ok(StepInfo { time: self.clock.time, dt: self.clock.dt, step: self.clock.step, events })
+        Ok(StepInfo { time: self.run.time, dt: self.run.dt, step: self.run.step, events })
     }
 
-    fn fail(&self, kind: FailureKind) -> SolverError {
-        SolverError::Blowup { time: self.clock.time, step: self.clock.step, kind }
-    }
-
-    /// Sort both sets by cell and build the cell starts.
-    fn build_grid(&mut self) -> Result<()> {
-        let t0 = Instant::now();
-        let Some((lo, hi)) = self.fluid.bounds() else { return Err(self.fail(FailureKind::NoFluid)) };
-        let mut grid = CellGrid::plan(D::D, self.consts.support as f64, lo, hi, &self.setup.periodicity)?;
-        let (order, cells, start, _) = grid.sort_set(&self.fluid.pos, D::D);
-        self.fluid.permute(&order);
-        grid.fluid_cell = cells;
-        grid.fluid_start = start;
-        let (order, cells, start, inside) = grid.sort_set(&self.bound.pos, D::D);
-        self.bound.permute(&order);
-        grid.bound_cell = cells;
-        grid.bound_start = start;
-        grid.bound_active = inside;
-        self.grid = grid;
-        self.xyz_f.fill(&self.fluid.pos);
-        self.xyz_b.fill(&self.bound.pos);
-        self.times.neighbours += t0.elapsed().as_secs_f64();
-        Ok(())
-    }
-
-    fn loop_config(&self) -> LoopConfig<D::V> {
-        let c = &self.consts;
-        let p = &self.setup.physics;
-        let g = p.gravity;
-        let (viscosity, sps) = match p.viscosity {
-            Viscosity::Artificial { alpha } => (LoopViscosity::Artificial((alpha as Real) * c.c0 * c.h), false),
-            Viscosity::Laminar { nu, sps, .. } => (LoopViscosity::Laminar(4.0 * nu as Real * c.mass), sps),
-        };
-        let no_slip = matches!(p.viscosity, Viscosity::Laminar { no_slip: true, .. });
-        let delta = match p.density_diffusion {
-            DensityDiffusion::None => LoopDelta::None,
-            DensityDiffusion::Molteni2009 { delta } => LoopDelta::Molteni(2.0 * delta as Real * c.h * c.c0 * c.mass),
-            DensityDiffusion::Fourtakas2019 { delta } => {
-                LoopDelta::Fourtakas(2.0 * delta as Real * c.h * c.c0 * c.mass)
-            }
-        };
-        let mode = p.shifting.mode;
-        let zone_gradient = self.setup.open_boundaries.iter().any(|z| z.gradient_outlet());
-        LoopConfig {
-            mass: c.mass,
-            eta2: c.eta2,
-            h: c.h,
-            rho0: c.rho0,
-            rho0_over_b: c.rho0 / c.b,
-            inv_gamma: 1.0 / c.gamma,
-            gravity: D::narrow(D::P::from3(g)),
-            viscosity,
-            sps,
-            delta,
-            shifting: mode != ShiftingMode::None || zone_gradient,
-            shift_fixed: mode == ShiftingMode::Full,
-            shift_moving: matches!(mode, ShiftingMode::Full | ShiftingMode::IgnoreFixed),
-            track_nearest: self.setup.checks.penetration_fraction > 0.0,
-            no_slip,
-            hydro_taylor: {
-                let gm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt() as Real;
-                c.rho0 / c.b * gm * c.support < 0.02
-            },
-            zone_gradient,
-            tensile: p.tensile_correction,
-            inv_w_dp: {
-                let dp = c.dp;
-                1.0 / match self.setup.numerics.kernel {
-                    KernelKind::CubicSpline => CubicSpline::new(c.h, D::D).w(dp),
-                    KernelKind::WendlandC2 => WendlandC2::new(c.h, D::D).w(dp),
-                }
-            },
-        }
-    }
-
-    /// Set moving boundary velocities from their bodies, compute pressures, run both loops.
-    fn interact(&mut self) -> Result<()> {
-        D::interact_sim(self)
+    pub(super) fn fail(&self, kind: FailureKind) -> SolverError {
+        SolverError::Blowup { time: self.run.time, step: self.run.step, kind }
     }
 
     /// [`Simulation::interact`], reached through [`Dim::interact_sim`].
@@ -551,361 +493,6 @@ impl<D: Dim> Simulation<D> {
         Ok(())
     }
 
-    fn run_loops<K: Kernel>(&mut self, cfg: &LoopConfig<D::V>, k: &K, body_moving: &[bool], body_zone: &[bool]) {
-        if cfg.no_slip {
-            self.ghost_vel.resize(self.grid.bound_active, D::V::ZERO);
-            interaction::ghost_velocities::<D, K>(k, &self.grid, &self.fluid, &self.bound, &mut self.ghost_vel);
-        }
-        let views = views!(self, body_moving, body_zone);
-        if self.force_gather {
-            interaction::fluid_loop_gather::<D, K>(cfg, k, views, &mut self.fluid_out);
-        } else {
-            interaction::fluid_loop::<D, K>(cfg, k, views, &mut self.fluid_out);
-        }
-        let tb = Instant::now();
-        interaction::bound_loop::<D, K>(cfg, k, views, &mut self.bound_out);
-        self.times.boundary_loop += tb.elapsed().as_secs_f64();
-    }
-
-    /// The step size from the last interaction.
-    fn choose_dt(&self) -> Result<f64> {
-        let dt = match self.setup.numerics.time_step {
-            TimeStep::Fixed { dt } => dt,
-            TimeStep::Variable { cfl } => {
-                let h = self.consts.h;
-                let (fmax, vmax) = self
-                    .fluid_out
-                    .par_iter()
-                    .map(|o| (o.ace.length_squared(), o.visc))
-                    .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-                let vmax_b = self.bound_out.par_iter().map(|o| o.visc).reduce(|| 0.0, Real::max);
-                let fmax = (fmax as f64).sqrt();
-                let dt_f = if fmax > 0.0 { (h as f64 / fmax).sqrt() } else { f64::INFINITY };
-                let dt_cv = h as f64 / (self.consts.c0 as f64 + vmax.max(vmax_b) as f64);
-                // Viscous diffusion limit (Morris, Fox & Zhu 1997, eq. 42): dt <= 0.125 h^2 / nu.
-                // The acoustic and force limits above ignore it; it governs at low Reynolds number.
-                let dt_nu = match self.setup.physics.viscosity {
-                    Viscosity::Laminar { nu, .. } if nu > 0.0 => 0.125 * (h as f64).powi(2) / nu,
-                    _ => f64::INFINITY,
-                };
-                (cfl * dt_f.min(dt_cv)).min(dt_nu)
-            }
-        };
-        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN step must fail too
-        if !(dt >= self.setup.numerics.dt_min) {
-            return Err(self.fail(FailureKind::TimeStepCollapsed { dt, min: self.setup.numerics.dt_min }));
-        }
-        Ok(dt)
-    }
-
-    /// Shifting displacement of fluid particle `i` for a step `dt` (m), Lind et al. (2012):
-    /// `dr = -A h |u| dt grad C`, scaled by the free-surface factor (Mokos 2014): zero where
-    /// div r < A_FST, a linear ramp (div r - A_FST)/(A_FSM - A_FST) up to the bulk value A_FSM.
-    fn shift_of(&self, i: usize, dt: f64, a_coef: Real, afst: Real, afsm: Real) -> D::V {
-        let o = &self.fluid_out[i];
-        let fsc = if o.divr < afst {
-            0.0
-        } else if o.divr < afsm {
-            (o.divr - afst) / (afsm - afst)
-        } else {
-            1.0
-        };
-        let speed = self.fluid.vel[i].length_squared().sqrt();
-        o.gradc * (-a_coef * self.consts.h * speed * dt as Real * fsc)
-    }
-
-    /// Shifting displacements of all fluid particles for a step `dt` (empty without shifting).
-    fn shifts(&self, dt: f64) -> Vec<D::V> {
-        match self.shifting_constants() {
-            Some((a, fst, fsm)) => (0..self.fluid.len()).into_par_iter().map(|i| self.shift_of(i, dt, a, fst, fsm)).collect(),
-            None => Vec::new(),
-        }
-    }
-
-    /// The density changes the shifts make when they enter continuity (see
-    /// `Shifting::continuity`): one per fluid particle and one per active boundary particle;
-    /// both empty when off or without shifts.
-    fn shift_densities(&self, shifts: &[D::V]) -> (Vec<Real>, Vec<Real>) {
-        if !self.setup.physics.shifting.continuity || shifts.is_empty() {
-            return (Vec::new(), Vec::new());
-        }
-        let mut df = vec![0.0; self.fluid.len()];
-        let mut db = vec![0.0; self.grid.bound_active.min(self.bound_out.len())];
-        let body_zone = self.gradient_zone_bodies();
-        let views = views!(self, &[], &body_zone);
-        let (m, h, zg) = (self.consts.mass, self.consts.h, body_zone.iter().any(|z| *z));
-        match self.setup.numerics.kernel {
-            KernelKind::CubicSpline => {
-                interaction::shift_continuity::<D, _>(&CubicSpline::new(h, D::D), m, views, zg, shifts, &mut df, &mut db)
-            }
-            KernelKind::WendlandC2 => {
-                interaction::shift_continuity::<D, _>(&WendlandC2::new(h, D::D), m, views, zg, shifts, &mut df, &mut db)
-            }
-        }
-        (df, db)
-    }
-
-    fn shifting_constants(&self) -> Option<(Real, Real, Real)> {
-        let s = &self.setup.physics.shifting;
-        if s.mode == ShiftingMode::None {
-            return None;
-        }
-        let (dfst, dfsm) = if D::D == 3 { (2.75, 3.0) } else { (1.5, 2.0) };
-        Some((
-            s.coefficient as Real,
-            s.free_surface_threshold.unwrap_or(dfst) as Real,
-            s.free_surface_bulk.unwrap_or(dfsm) as Real,
-        ))
-    }
-
-    fn step_verlet(&mut self, euler_every: u32) -> Result<()> {
-        self.interact()?;
-        let t0 = Instant::now();
-        let dt = self.choose_dt()?;
-        self.accumulate_loads();
-        let euler = euler_every > 0 && (self.clock.step + 1) % euler_every as u64 == 0;
-        let dtr = dt as Real;
-        let half_dt2 = 0.5 * dt * dt;
-        let shifts = self.shifts(dt);
-        let (drho_f, drho_b) = self.shift_densities(&shifts);
-        let out = &self.fluid_out;
-        let f = &mut self.fluid;
-        f.pos64
-            .par_iter_mut()
-            .zip(f.vel.par_iter_mut())
-            .zip(f.vel_prev.par_iter_mut())
-            .zip(f.rho.par_iter_mut())
-            .zip(f.rho_prev.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, ((((p, v), vp), r), rp))| {
-                let o = &out[i];
-                let mut dpos = D::widen(*v) * dt + D::widen(o.ace) * half_dt2;
-                if let Some(s) = shifts.get(i) {
-                    dpos += D::widen(*s);
-                }
-                *p += dpos;
-                let (vn, rn) = if euler {
-                    (*v + o.ace * dtr, *r + o.ar * dtr)
-                } else {
-                    (*vp + o.ace * (2.0 * dtr), *rp + o.ar * (2.0 * dtr))
-                };
-                // The shift moved the particle now: both densities of the leapfrog follow it.
-                let ds = drho_f.get(i).copied().unwrap_or(0.0);
-                *vp = *v;
-                *v = vn;
-                *rp = *r + ds;
-                *r = rn + ds;
-            });
-        self.integrate_boundary_density(|r, rp, ar| {
-            let rn = if euler { r + ar * dtr } else { rp + ar * 2.0 * dtr };
-            (rn, r)
-        });
-        self.add_boundary_density(&drho_b, true);
-        self.move_bodies(dt);
-        self.finish_step(dt);
-        self.times.integration += t0.elapsed().as_secs_f64();
-        Ok(())
-    }
-
-    fn step_symplectic(&mut self) -> Result<()> {
-        // Predictor: half step with the forces at n.
-        self.interact()?;
-        let t0 = Instant::now();
-        let dt = self.choose_dt()?;
-        self.accumulate_loads();
-        let half = 0.5 * dt;
-        let halfr = half as Real;
-        let out = &self.fluid_out;
-        let f = &mut self.fluid;
-        let start_pos: Vec<D::P> = f.pos64.clone();
-        f.pos64
-            .par_iter_mut()
-            .zip(f.vel.par_iter_mut())
-            .zip(f.vel_prev.par_iter_mut())
-            .zip(f.rho.par_iter_mut())
-            .zip(f.rho_prev.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, ((((p, v), vp), r), rp))| {
-                let o = &out[i];
-                *vp = *v;
-                *rp = *r;
-                *p += D::widen(*v) * half;
-                *v += o.ace * halfr;
-                *r += o.ar * halfr;
-            });
-        self.integrate_boundary_density(|r, _rp, ar| (r + ar * halfr, r));
-        self.move_bodies(half);
-        self.fluid.sync_positions();
-        self.bound.sync_positions();
-        self.times.integration += t0.elapsed().as_secs_f64();
-        // The predictor moved particles: the interaction re-sorts them, so carry the start
-        // positions along by original id.
-        let mut start_by_id = vec![D::P::ZERO; self.clock.next_id as usize];
-        for (i, id) in self.fluid.id.iter().enumerate() {
-            start_by_id[*id as usize] = start_pos[i];
-        }
-        // Corrector with the forces at n + 1/2.
-        self.interact()?;
-        let t1 = Instant::now();
-        let shifts = self.shifts(dt);
-        let (drho_f, drho_b) = self.shift_densities(&shifts);
-        let dtr = dt as Real;
-        let out = &self.fluid_out;
-        let f = &mut self.fluid;
-        let ids = &f.id;
-        f.pos64
-            .par_iter_mut()
-            .zip(f.vel.par_iter_mut())
-            .zip(f.vel_prev.par_iter())
-            .zip(f.rho.par_iter_mut())
-            .zip(f.rho_prev.par_iter())
-            .enumerate()
-            .for_each(|(i, ((((p, v), vp), r), rp))| {
-                let o = &out[i];
-                let v_new = *vp + o.ace * dtr;
-                let eps = -(o.ar / *r) * dtr;
-                let r_new = *rp * (2.0 - eps) / (2.0 + eps);
-                let mut pn = start_by_id[ids[i] as usize] + D::widen(v_new + *vp) * half;
-                if let Some(s) = shifts.get(i) {
-                    pn += D::widen(*s);
-                }
-                *p = pn;
-                *v = v_new;
-                *r = r_new + drho_f.get(i).copied().unwrap_or(0.0);
-            });
-        // Boundary density corrector from the start-of-step value.
-        self.integrate_boundary_density(|r, rp, ar| {
-            let eps = -(ar / r) * dtr;
-            (rp * (2.0 - eps) / (2.0 + eps), rp)
-        });
-        self.add_boundary_density(&drho_b, false);
-        self.move_bodies(half);
-        self.finish_step(dt);
-        self.times.integration += t1.elapsed().as_secs_f64();
-        Ok(())
-    }
-
-    /// Update boundary densities of the active boundary particles with `f(rho, rho_prev, ar)
-    /// -> (rho_new, rho_prev_new)`, never below rho0 (Crespo et al. 2007).
-    fn integrate_boundary_density(&mut self, f: impl Fn(Real, Real, Real) -> (Real, Real) + Sync) {
-        let rho0 = self.consts.rho0;
-        let na = self.grid.bound_active.min(self.bound_out.len());
-        let out = &self.bound_out;
-        let b = &mut self.bound;
-        b.rho[..na].par_iter_mut().zip(b.rho_prev[..na].par_iter_mut()).enumerate().for_each(|(i, (r, rp))| {
-            let (rn, rpn) = f(*r, *rp, out[i].ar);
-            *r = rn.max(rho0);
-            *rp = rpn.max(rho0);
-        });
-    }
-
-    /// Add `d` to the densities of the first `d.len()` boundary particles (and to their
-    /// previous densities with `prev`), never below rho0, as `integrate_boundary_density`.
-    fn add_boundary_density(&mut self, d: &[Real], prev: bool) {
-        let rho0 = self.consts.rho0;
-        let b = &mut self.bound;
-        b.rho.par_iter_mut().zip(b.rho_prev.par_iter_mut()).zip(d.par_iter()).for_each(|((r, rp), d)| {
-            *r = (*r + *d).max(rho0);
-            if prev {
-                *rp = (*rp + *d).max(rho0);
-            }
-        });
-    }
-
-    /// Prescribed rigid motion of moving bodies over `dt`, exact rotation in f64.
-    fn move_bodies(&mut self, dt: f64) {
-        let bodies = &mut self.bodies;
-        let b = &mut self.bound;
-        for (i, p) in b.pos64.iter_mut().enumerate() {
-            let body = &bodies[b.body[i] as usize];
-            if body.kind != BodyMotionKind::Moving {
-                continue;
-            }
-            let a = p.to3();
-            let c = body.center;
-            let rel = [a[0] - c[0], a[1] - c[1], a[2] - c[2]];
-            let rot = rotate3(rel, body.axis, body.omega * dt);
-            let v = body.velocity;
-            *p = D::P::from3([
-                c[0] + rot[0] + v[0] * dt,
-                c[1] + rot[1] + v[1] * dt,
-                c[2] + rot[2] + v[2] * dt,
-            ]);
-        }
-        for body in bodies.iter_mut().filter(|b| b.kind == BodyMotionKind::Moving) {
-            body.angle += body.omega * dt;
-            for k in 0..3 {
-                body.center[k] += body.velocity[k] * dt;
-            }
-        }
-    }
-
-    /// Wrap periodic axes, refresh f32 positions, update SPS stresses, advance the clock.
-    fn finish_step(&mut self, dt: f64) {
-        let per = self.setup.periodicity;
-        for set in [&mut self.fluid, &mut self.bound] {
-            for k in 0..D::D {
-                if let Some((lo, hi)) = per.axes[k] {
-                    let l = hi - lo;
-                    for p in set.pos64.iter_mut() {
-                        let x = p.get(k);
-                        if x < lo || x >= hi {
-                            let w = x - l * ((x - lo) / l).floor();
-                            p.set(k, if w >= hi { lo } else { w });
-                        }
-                    }
-                }
-            }
-            set.sync_positions();
-        }
-        if let Viscosity::Laminar { sps: true, smagorinsky, blin, .. } = self.setup.physics.viscosity {
-            let dp = self.consts.dp;
-            let smag = (smagorinsky as Real * dp).powi(2);
-            let bl = blin as Real * dp * dp;
-            let out = &self.fluid_out;
-            // Only the fluid that was interacted keeps its order: out[i] matches fluid[i].
-            self.fluid.tau.par_iter_mut().enumerate().for_each(|(i, t)| {
-                *t = crate::equations::sps_dalrymple2006::tau_over_rho(&out[i].strain, smag, bl);
-            });
-        }
-        self.clock.time += dt;
-        self.clock.dt = dt;
-        self.clock.step += 1;
-    }
-
-    /// The fluid's load on boundary particle `i` (of [`Simulation::boundary`], in its current
-    /// order) in the last step (N; N/m in 2D), zero for a particle the last interaction did not
-    /// reach (outside the domain, or created since, like fluid an outlet took into its buffer).
-    pub fn boundary_load(&self, i: usize) -> [f64; 3] {
-        let m = self.consts.mass as f64;
-        self.bound_out.get(i).map_or([0.0; 3], |o| o.ace.to3().map(|a| a as f64 * m))
-    }
-
-    /// Sum force and torque of the fluid on each body from the boundary loop, sequentially in
-    /// particle order (deterministic).
-    fn accumulate_loads(&mut self) {
-        for b in self.bodies.iter_mut() {
-            b.force = [0.0; 3];
-            b.torque = [0.0; 3];
-        }
-        let m = self.consts.mass as f64;
-        for (i, o) in self.bound_out.iter().enumerate() {
-            let a = o.ace.to3();
-            if a == [0.0; 3] {
-                continue;
-            }
-            let body = &mut self.bodies[self.bound.body[i] as usize];
-            let f = [a[0] as f64 * m, a[1] as f64 * m, a[2] as f64 * m];
-            let p = self.bound.pos64[i].to3();
-            let r = [p[0] - body.center[0], p[1] - body.center[1], p[2] - body.center[2]];
-            let t = cross3(r, f);
-            for k in 0..3 {
-                body.force[k] += f[k];
-                body.torque[k] += t[k];
-            }
-        }
-    }
-
     /// Keep only the boundary particles `keep` (ascending indices), with their interaction
     /// outputs, so that `bound_out[i]` (the loads that snapshots write) still belongs to
     /// `bound[i]`.
@@ -923,439 +510,4 @@ impl<D: Dim> Simulation<D> {
         self.fluid_out = out;
     }
 
-    /// Remove fluid particles that left the domain (periodic axes excepted).
-    fn remove_escaped(&mut self, events: &mut Vec<Event>) -> Result<()> {
-        let (lo, hi) = self.setup.domain;
-        let per = self.setup.periodicity;
-        let inside = |p: &D::P| {
-            (0..D::D).all(|k| per.axes[k].is_some() || (p.get(k) >= lo[k] && p.get(k) <= hi[k]))
-        };
-        let first_out = self.fluid.pos64.par_iter().position_first(|p| !inside(p));
-        let Some(first) = first_out else { return Ok(()) };
-        let keep: Vec<u32> = (0..self.fluid.len() as u32).filter(|&i| inside(&self.fluid.pos64[i as usize])).collect();
-        let count = self.fluid.len() - keep.len();
-        let first_particle = self.fluid.id[first];
-        self.retain_fluid(&keep);
-        self.clock.lost += count;
-        events.push(Event::ParticlesLost { time: self.clock.time, step: self.clock.step, count, first_particle });
-        let allowed = (self.setup.checks.max_lost_fraction * self.clock.initial_fluid as f64).floor() as usize;
-        if self.clock.lost > allowed {
-            return Err(self.fail(FailureKind::TooManyParticlesLost { lost: self.clock.lost, allowed }));
-        }
-        if self.fluid.is_empty() {
-            return Err(self.fail(FailureKind::NoFluid));
-        }
-        Ok(())
-    }
-
-    /// NaN/inf, density band and penetration checks on the fluid.
-    fn check_state(&self) -> Result<()> {
-        let f = &self.fluid;
-        let bad = (0..f.len()).into_par_iter().find_first(|&i| {
-            !f.rho[i].is_finite() || f.pos[i].to3().iter().chain(f.vel[i].to3().iter()).any(|x| !x.is_finite())
-        });
-        if let Some(i) = bad {
-            let quantity = if !f.rho[i].is_finite() {
-                "density"
-            } else if f.pos[i].to3().iter().any(|x| !x.is_finite()) {
-                "position"
-            } else {
-                "velocity"
-            };
-            return Err(self.fail(FailureKind::NonFinite { particle: f.id[i], quantity: quantity.into() }));
-        }
-        let rho0 = self.consts.rho0 as f64;
-        let [lo, hi] = self.setup.checks.density_band;
-        let (min, max) = (lo * rho0, hi * rho0);
-        if let Some(i) = f.rho.par_iter().position_first(|&r| (r as f64) < min || (r as f64) > max) {
-            return Err(self.fail(FailureKind::DensityOutOfBand { particle: f.id[i], density: f.rho[i] as f64, min, max }));
-        }
-        let frac = self.setup.checks.penetration_fraction;
-        if frac > 0.0 {
-            let thr = (frac * self.consts.dp as f64) as Real;
-            let thr2 = thr * thr;
-            // Buffer particles of open boundaries are fluid-like: coming close to one is no penetration.
-            let open = |o: &FluidOut<D>| {
-                self.bound.body.get(o.nearest as usize).is_some_and(|&b| self.bodies[b as usize].open_boundary)
-            };
-            if let Some(i) = self.fluid_out.par_iter().position_first(|o| o.min_bd2 < thr2 && !open(o)) {
-                let o = &self.fluid_out[i];
-                let body = self
-                    .bound
-                    .body
-                    .get(o.nearest as usize)
-                    .and_then(|&b| self.bodies.get(b as usize))
-                    .map(|b| b.name.clone())
-                    .unwrap_or_default();
-                return Err(self.fail(FailureKind::BodyPenetrated {
-                    particle: f.id.get(i).copied().unwrap_or(0),
-                    body,
-                    distance: (o.min_bd2 as f64).sqrt(),
-                    threshold: thr as f64,
-                }));
-            }
-        }
-        Ok(())
-    }
-
-    /// Particle-scale density noise: the `q`-quantile over fluid particles of
-    /// `|rho_a - <rho>_a| / rho0`, where `<rho>_a` is the Shepard kernel average of the
-    /// neighbours' densities (the particle itself excluded). Hydrostatic and other smooth
-    /// density variations cancel; the checkerboard noise that density diffusion removes does
-    /// not. Uses the cell grid of the last step (particles have moved less than 0.2 h since).
-    pub fn density_noise_quantile(&self, q: f64) -> f64 {
-        if self.fluid.is_empty() || self.grid.fluid_cell.len() != self.fluid.len() {
-            return 0.0;
-        }
-        let kernel = CubicSpline::new(self.consts.h, D::D);
-        let s2 = self.consts.support * self.consts.support;
-        let rho0 = self.consts.rho0 as f64;
-        let f = &self.fluid;
-        let grid = &self.grid;
-        let mut d: Vec<f64> = (0..f.len())
-            .into_par_iter()
-            .map(|a| {
-                let rows = grid.rows::<D>(grid.fluid_cell[a], &grid.fluid_start);
-                let (mut sw, mut sr) = (0.0f64, 0.0f64);
-                for r in 0..rows.len {
-                    let (s, e) = rows.ranges[r];
-                    for b in s as usize..e as usize {
-                        if b == a {
-                            continue;
-                        }
-                        let r2 = (f.pos[a] - (f.pos[b] + rows.shifts[r])).length_squared();
-                        if r2 < s2 {
-                            let w = kernel.w(r2.sqrt()) as f64 / f.rho[b] as f64;
-                            sw += w;
-                            sr += w * f.rho[b] as f64;
-                        }
-                    }
-                }
-                if sw > 0.0 {
-                    (f.rho[a] as f64 - sr / sw).abs() / rho0
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let k = ((d.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        let (_, v, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-        *v
-    }
-
-    /// Total kinetic energy of the fluid (J; J/m in 2D).
-    pub fn kinetic_energy(&self) -> f64 {
-        let m = self.consts.mass as f64;
-        self.fluid.vel.iter().map(|v| 0.5 * m * v.length_squared() as f64).sum()
-    }
-
-    /// Angular momentum of the fluid about `c` (kg m^2/s; per metre in 2D), in f64.
-    pub fn fluid_angular_momentum(&self, c: [f64; 3]) -> [f64; 3] {
-        let m = self.consts.mass as f64;
-        let mut l = [0.0; 3];
-        for (p, v) in self.fluid.pos64.iter().zip(&self.fluid.vel) {
-            let a = p.to3();
-            let r = [a[0] - c[0], a[1] - c[1], a[2] - c[2]];
-            let vv = v.to3();
-            let t = cross3(r, [vv[0] as f64 * m, vv[1] as f64 * m, vv[2] as f64 * m]);
-            for k in 0..3 {
-                l[k] += t[k];
-            }
-        }
-        l
-    }
-
-    /// Per-particle pressure of the fluid (Pa), in storage order.
-    pub fn fluid_pressures(&self) -> Vec<Real> {
-        self.fluid.rho.iter().map(|&r| self.consts.pressure(r)).collect()
-    }
-}
-
-#[cfg(test)]
-mod loop_tests {
-    use super::*;
-    use crate::math::{SymTensor, D2, D3};
-    use crate::params::{DensityDiffusion, Shifting, ShiftingMode, Viscosity};
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A jittered block of fluid with random velocities and densities on a boundary floor.
-    fn block<D: Dim>(viscosity: Viscosity, delta: DensityDiffusion) -> Simulation<D> {
-        let dp = 0.01;
-        let n = if D::D == 3 { [22usize, 18, 16] } else { [90, 70, 1] };
-        let mut setup = Setup::default();
-        setup.numerics.dp = dp;
-        setup.physics.viscosity = viscosity;
-        setup.physics.density_diffusion = delta;
-        setup.physics.shifting = Shifting { mode: ShiftingMode::Full, coefficient: 2.0, free_surface_threshold: None, free_surface_bulk: None, continuity: false };
-        setup.physics.speed_ref = 1.0;
-        setup.checks.penetration_fraction = 0.0;
-        setup.domain = ([-1.0; 3], [2.0; 3]);
-        let mut sim = Simulation::<D>::new(setup).expect("sim");
-        let mut seed = 5u64;
-        let mut fluid = Vec::new();
-        for i in 0..n[0] {
-            for j in 0..n[1] {
-                for k in 0..n[2] {
-                    let mut p = [(i as f64 + 0.5) * dp, (j as f64 + 0.5) * dp, if D::D == 3 { (k as f64 + 0.5) * dp } else { 0.0 }];
-                    for c in p.iter_mut().take(D::D) {
-                        *c += 0.2 * dp * (lcg(&mut seed) - 0.5);
-                    }
-                    fluid.push(p);
-                }
-            }
-        }
-        sim.add_fluid(&fluid, [0.0; 3]);
-        let floor = sim.add_body("floor", BodyMotionKind::Fixed, [0.0; 3], [0.0, 0.0, 1.0]).expect("body");
-        let up = D::D - 1;
-        let mut wall = Vec::new();
-        for i in 0..n[0] {
-            for k in 0..n[2] {
-                for l in 1..3 {
-                    let mut p = [(i as f64 + 0.5) * dp, 0.0, (k as f64 + 0.5) * dp];
-                    p[up] = -(l as f64) * dp;
-                    if D::D == 2 {
-                        p[2] = 0.0;
-                    }
-                    wall.push(p);
-                }
-            }
-        }
-        sim.add_boundary(floor, &wall).expect("wall");
-        for i in 0..sim.fluid.len() {
-            let mut v = [0.0f64; 3];
-            for c in v.iter_mut().take(D::D) {
-                *c = lcg(&mut seed) - 0.5;
-            }
-            sim.fluid.vel[i] = D::V::from3([v[0] as f32, v[1] as f32, v[2] as f32]);
-            sim.fluid.rho[i] = (1000.0 + 10.0 * (lcg(&mut seed) - 0.5)) as f32;
-        }
-        sim
-    }
-
-    /// The symmetric fluid loop (each pair once, shares scattered) gives what the gather loop
-    /// (each particle all its pairs) gives, for every output, to float rounding: same pairs,
-    /// equal and opposite forces, the other side's diffusion, shifting and strain terms.
-    fn symmetric_equals_gather<D: Dim>(viscosity: Viscosity, delta: DensityDiffusion) {
-        let mut sim = block::<D>(viscosity, delta);
-        assert!(sim.fluid.len() >= interaction::SYMMETRIC_MIN, "too small for the symmetric loop");
-        sim.force_gather = true;
-        sim.interact().expect("gather");
-        let gather = sim.fluid_out.clone();
-        sim.force_gather = false;
-        sim.interact().expect("symmetric");
-        let sym = &sim.fluid_out;
-        let scale = |f: &dyn Fn(&FluidOut<D>) -> f32| gather.iter().map(|o| f(o).abs()).fold(0.0f32, f32::max);
-        type Field<D> = (&'static str, Box<dyn Fn(&FluidOut<D>) -> f32>);
-        let fields: Vec<Field<D>> = vec![
-            ("ace", Box::new(|o: &FluidOut<D>| o.ace.length_squared().sqrt())),
-            ("ar", Box::new(|o: &FluidOut<D>| o.ar)),
-            ("gradc", Box::new(|o: &FluidOut<D>| o.gradc.length_squared().sqrt())),
-            ("divr", Box::new(|o: &FluidOut<D>| o.divr)),
-            ("strain", Box::new(|o: &FluidOut<D>| o.strain.components().iter().map(|c| c.abs()).sum())),
-            ("min_bd2", Box::new(|o: &FluidOut<D>| o.min_bd2.min(1.0))),
-        ];
-        let mut compared = 0;
-        for (name, f) in &fields {
-            let s = scale(f.as_ref());
-            for (i, (g, y)) in gather.iter().zip(sym).enumerate() {
-                let d = match *name {
-                    "ace" => (g.ace - y.ace).length_squared().sqrt(),
-                    "gradc" => (g.gradc - y.gradc).length_squared().sqrt(),
-                    "strain" => g.strain.components().iter().zip(y.strain.components()).map(|(a, b)| (a - b).abs()).sum(),
-                    _ => (f(g) - f(y)).abs(),
-                };
-                assert!(d <= 2e-4 * s.max(1e-12), "{name} of particle {i}: gather {} symmetric {} (scale {s})", f(g), f(y));
-                compared += 1;
-            }
-        }
-        for (i, (g, y)) in gather.iter().zip(sym).enumerate() {
-            assert_eq!(g.nearest, y.nearest, "nearest boundary particle of {i}");
-        }
-        // Kept with one particle of each pair: only the total and the maximum count.
-        let total = |v: &[FluidOut<D>]| v.iter().map(|o| o.neighbours as u64).sum::<u64>();
-        assert_eq!(total(&gather), total(sym), "total neighbour count");
-        let vmax = |v: &[FluidOut<D>]| v.iter().map(|o| o.visc).fold(0.0f32, f32::max);
-        assert_eq!(vmax(&gather), vmax(sym), "largest viscous dt term");
-        assert!(compared > 0);
-    }
-
-    #[test]
-    fn symmetric_loop_equals_gather_3d_laminar_sps_fourtakas_shifting() {
-        symmetric_equals_gather::<D3>(
-            Viscosity::Laminar { nu: 1e-3, sps: true, smagorinsky: 0.12, blin: 0.0066, no_slip: false },
-            DensityDiffusion::Fourtakas2019 { delta: 0.1 },
-        );
-    }
-
-    #[test]
-    fn symmetric_loop_equals_gather_2d_artificial_molteni_shifting() {
-        symmetric_equals_gather::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::Molteni2009 { delta: 0.1 });
-    }
-
-    /// The tensile correction adds to each particle's acceleration exactly Monaghan's term,
-    /// `-sum_b m (W_ab/W(dp))^4 (R_a + R_b) grad_a W_ab` with `R = P/rho^2 (0.01 if P > 0,
-    /// else -0.2)`, over its fluid and wall neighbours (brute force, f64), in the gather and
-    /// the symmetric loop, and the walls take the reaction. (That it changes nothing when off
-    /// is what the benchmark's state hashes show.)
-    fn tensile_term_as_monaghans<D: Dim>(kernel_kind: KernelKind) {
-        for gather in [true, false] {
-            let mut sim = block::<D>(
-                Viscosity::Laminar { nu: 1e-3, sps: true, smagorinsky: 0.12, blin: 0.0066, no_slip: false },
-                DensityDiffusion::Molteni2009 { delta: 0.1 },
-            );
-            sim.setup.numerics.kernel = kernel_kind;
-            sim.force_gather = gather;
-            sim.interact().expect("off");
-            let (off_f, off_b) = (sim.fluid_out.clone(), sim.bound_out.clone());
-            sim.setup.physics.tensile_correction = true;
-            sim.interact().expect("on");
-            let c = sim.consts;
-            let (cs, wc) = (CubicSpline::new(c.h, D::D), WendlandC2::new(c.h, D::D));
-            let (w, gf) = (
-                |r: f64| match kernel_kind {
-                    KernelKind::CubicSpline => cs.w(r as Real) as f64,
-                    KernelKind::WendlandC2 => wc.w(r as Real) as f64,
-                },
-                |r: f64| match kernel_kind {
-                    KernelKind::CubicSpline => cs.grad_factor(r as Real) as f64,
-                    KernelKind::WendlandC2 => wc.grad_factor(r as Real) as f64,
-                },
-            );
-            let w_dp = w(c.dp as f64);
-            let r_of = |rho: f32| {
-                let (p, rho) = (c.pressure(rho) as f64, rho as f64);
-                p / (rho * rho) * if p > 0.0 { 0.01 } else { -0.2 }
-            };
-            let na = sim.grid.bound_active;
-            let pts: Vec<([f64; 3], f64)> = (sim.fluid.pos.iter().zip(&sim.fluid.rho))
-                .chain(sim.bound.pos[..na].iter().zip(&sim.bound.rho[..na]))
-                .map(|(p, rho)| (p.to3().map(|x| x as f64), r_of(*rho)))
-                .collect();
-            let nf = sim.fluid.len();
-            let support = c.support as f64;
-            // Expected change for particle a: over fluid neighbours (and walls, for a fluid a).
-            let expected = |a: usize| {
-                let (pa, ra) = pts[a];
-                let mut d = [0.0f64; 3];
-                let others = if a < nf { 0..pts.len() } else { 0..nf };
-                for b in others {
-                    let (pb, rb) = pts[b];
-                    let dr = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
-                    let r = (dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]).sqrt();
-                    if b == a || r >= support {
-                        continue;
-                    }
-                    let fab = (w(r) / w_dp).powi(4);
-                    for k in 0..3 {
-                        d[k] -= c.mass as f64 * fab * (ra + rb) * dr[k] * gf(r);
-                    }
-                }
-                d
-            };
-            let got = |a: usize| {
-                let (on, off) = if a < nf { (sim.fluid_out[a].ace, off_f[a].ace) } else { (sim.bound_out[a - nf].ace, off_b[a - nf].ace) };
-                let (on, off) = (on.to3(), off.to3());
-                [(on[0] - off[0]) as f64, (on[1] - off[1]) as f64, (on[2] - off[2]) as f64]
-            };
-            let all: Vec<([f64; 3], [f64; 3])> = (0..pts.len()).map(|a| (expected(a), got(a))).collect();
-            let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            let scale = all.iter().map(|(e, _)| norm(*e)).fold(0.0, f64::max);
-            assert!(scale > 1e-4, "the block must have pairs close enough for the term to matter: {scale}");
-            for (a, (e, g)) in all.iter().enumerate() {
-                let err = norm([e[0] - g[0], e[1] - g[1], e[2] - g[2]]);
-                assert!(err <= 0.02 * scale, "{kernel_kind:?} gather={gather} particle {a} (fluid: {}): expected {e:?}, got {g:?}", a < nf);
-            }
-        }
-    }
-
-    #[test]
-    fn tensile_correction_adds_monaghans_term_3d_cubic() {
-        tensile_term_as_monaghans::<D3>(KernelKind::CubicSpline);
-    }
-
-    #[test]
-    fn tensile_correction_adds_monaghans_term_2d_wendland() {
-        tensile_term_as_monaghans::<D2>(KernelKind::WendlandC2);
-    }
-
-    /// Summation density `sum_b m W_ab` over all fluid and boundary particles (brute force, f64
-    /// positions) at every fluid and every boundary particle.
-    fn summation_densities<D: Dim>(sim: &Simulation<D>) -> (Vec<f64>, Vec<f64>) {
-        let (c, w) = (CubicSpline::new(sim.consts.h, D::D), WendlandC2::new(sim.consts.h, D::D));
-        let kernel = sim.setup.numerics.kernel;
-        let k = |r: Real| match kernel {
-            KernelKind::CubicSpline => c.w(r),
-            KernelKind::WendlandC2 => w.w(r),
-        };
-        let m = sim.consts.mass as f64;
-        let all: Vec<[f64; 3]> = sim.fluid.pos64.iter().chain(&sim.bound.pos64).map(|p| p.to3()).collect();
-        let at = |q: [f64; 3]| {
-            all.iter()
-                .map(|p| {
-                    let r = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
-                    m * k(r as Real) as f64
-                })
-                .sum::<f64>()
-        };
-        (sim.fluid.pos64.iter().map(|p| at(p.to3())).collect(), sim.bound.pos64.iter().map(|p| at(p.to3())).collect())
-    }
-
-    /// The density change `shift_continuity` gives for small shifts is the change of the
-    /// summation density that moving the particles by them makes, at fluid and wall particles
-    /// alike (first order in the shift: shifts of 0.1 % of a spacing, tolerance 2 % of the
-    /// largest change).
-    #[test]
-    fn shifts_in_continuity_change_density_as_the_summation_density_changes() {
-        let mut sim = block::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::None);
-        sim.setup.physics.shifting.continuity = true;
-        sim.interact().expect("interact");
-        let dp = sim.setup.numerics.dp;
-        let mut seed = 11u64;
-        let shifts: Vec<<D2 as Dim>::V> = (0..sim.fluid.len())
-            .map(|_| {
-                let (x, y) = (lcg(&mut seed) - 0.5, lcg(&mut seed) - 0.5);
-                <D2 as Dim>::V::from3([(2e-3 * dp * x) as f32, (2e-3 * dp * y) as f32, 0.0])
-            })
-            .collect();
-        let (df, db) = sim.shift_densities(&shifts);
-        assert_eq!((df.len(), db.len()), (sim.fluid.len(), sim.grid.bound_active));
-        let (f0, b0) = summation_densities(&sim);
-        for (p, s) in sim.fluid.pos64.iter_mut().zip(&shifts) {
-            *p += <D2 as Dim>::widen(*s);
-        }
-        let (f1, b1) = summation_densities(&sim);
-        let scale = df.iter().chain(&db).map(|d| d.abs() as f64).fold(0.0, f64::max);
-        assert!(scale > 0.1, "the shifts change no density ({scale})");
-        for (i, d) in df.iter().enumerate() {
-            let fd = f1[i] - f0[i];
-            assert!((fd - *d as f64).abs() < 0.02 * scale, "fluid {i}: summation changes by {fd:.5}, the pass gives {d:.5} (scale {scale:.4})");
-        }
-        for (i, d) in db.iter().enumerate() {
-            let fd = b1[i] - b0[i];
-            assert!((fd - *d as f64).abs() < 0.02 * scale, "wall {i}: summation changes by {fd:.5}, the pass gives {d:.5} (scale {scale:.4})");
-        }
-    }
-
-    /// The per-particle loads that snapshots write sum to the body loads.
-    #[test]
-    fn boundary_loads_sum_to_the_body_force() {
-        let mut sim = block::<D2>(Viscosity::Artificial { alpha: 0.1 }, DensityDiffusion::Molteni2009 { delta: 0.1 });
-        sim.step().expect("step");
-        let mut sum = [0.0f64; 3];
-        for i in 0..sim.bound.len() {
-            let f = sim.boundary_load(i);
-            for k in 0..3 {
-                sum[k] += f[k];
-            }
-        }
-        let body = sim.bodies[0].force;
-        assert!(body[1].abs() > 1.0, "the floor carries the block ({body:?})");
-        for k in 0..3 {
-            assert!((sum[k] - body[k]).abs() <= 1e-9 * body[1].abs(), "component {k}: particles {sum:?}, body {body:?}");
-        }
-    }
 }

@@ -4,16 +4,18 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analytic::dambreak::{load_surge_front_from_dir, SurgeFrontSource};
-use crate::analytic::error_measures::{first_crossing_time, interp_series, n_m_measures, rise_aligned_n_m, shift_time, windowed_n_m};
-use crate::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
-use crate::analytic::yeh_petroff::YehPetroffSource;
-use crate::analytic::Stoker;
-use crate::measure::pump::{mean_sd, EulerGeometry, PumpReading};
+use crate::reference::dambreak::{load_surge_front_from, SurgeFrontSource};
+use crate::reference::timeseries::ReadError;
+use crate::reference::error_measures::{first_crossing_time, interp_series, n_m_measures, rise_aligned_n_m, shift_time, windowed_n_m};
+use crate::reference::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
+use crate::reference::yeh_petroff::YehPetroffSource;
+use crate::reference::Stoker;
+use pumpsph_core::measure::pump::{mean_sd, EulerGeometry, PumpReading};
 use super::resume::{Dec, Enc};
-use crate::error::Result;
-use crate::measure::Section;
-use crate::scene::{DynSimulation, Scene};
+use pumpsph_core::error::{Result, SolverError};
+use pumpsph_core::measure::Section;
+use pumpsph_core::DynSimulation;
+use pumpsph_scene::Scene;
 
 /// The validation case of a study, with its reference parameters.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -54,12 +56,12 @@ pub enum Case {
     Dambreak2d {
         /// Column width a (m).
         a: f64,
-        /// Validation data folder; default the repository's tests/data.
+        /// Validation data folder; default the repository's solver/validation/data.
         #[serde(default)]
         data_dir: Option<PathBuf>,
     },
     /// 2D dam break onto a wet bed: the bore's front and the depth of the plateau behind it
-    /// against Stoker's shallow-water solution ([`crate::analytic::Stoker`]). Gravity is
+    /// against Stoker's shallow-water solution ([`crate::reference::Stoker`]). Gravity is
     /// along -y; the gate is the plane `x = gate_x`.
     WetDambreak2d {
         /// Gate position (m).
@@ -86,12 +88,12 @@ pub enum Case {
     YehPetroff {
         /// The obstacle body.
         body: String,
-        /// Validation data folder; default the repository's tests/data.
+        /// Validation data folder; default the repository's solver/validation/data.
         #[serde(default)]
         data_dir: Option<PathBuf>,
     },
     /// A pump plant: flow, head, torque, powers and efficiency averaged over a settled window,
-    /// against a catalogue point (see `crate::measure::pump` for the definitions).
+    /// against a catalogue point (see `pumpsph_core::measure::pump` for the definitions).
     Pump {
         /// Suction and discharge section names.
         suction: String,
@@ -167,8 +169,13 @@ pub fn wet_bed_front_and_plateau(pos: &[[f64; 3]], dp: f64, gate_x: f64, st: &St
     (front, plateau, toe)
 }
 
-fn default_data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
+/// A reference table that cannot be read or parsed: the study cannot be scored, so it stops
+/// before any run rather than scoring against nothing.
+fn reference_error(e: ReadError) -> SolverError {
+    let path = match &e {
+        ReadError::Io { source, .. } | ReadError::BadRow { source, .. } | ReadError::NoData { source } => PathBuf::from(source),
+    };
+    SolverError::Io { path, source: std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()) }
 }
 
 /// Columns of a case's sampled series (the widest case's count).
@@ -218,7 +225,10 @@ pub struct Evaluator {
 
 impl Evaluator {
     /// Prepare for a scene.
-    pub fn new(case: &Case, scene: &Scene) -> Self {
+    ///
+    /// # Errors
+    /// A reference table the case scores against that cannot be read or parsed.
+    pub fn new(case: &Case, scene: &Scene) -> Result<Self> {
         let primary = match case {
             Case::None => "",
             Case::Poiseuille { .. } | Case::Couette { .. } => "l2_final",
@@ -252,16 +262,16 @@ impl Evaluator {
             Case::Dambreak2d { a, data_dir } => {
                 // Martin & Moyce's front Z = x / a at T = t sqrt(2 g / a) (g = 9.81, as in finish).
                 let scale = (2.0 * 9.81 / a).sqrt();
-                load_surge_front_from_dir(data_dir.clone().unwrap_or_else(default_data_dir), SurgeFrontSource::MartinMoyceA225)
-                    .map(|e| e.into_iter().map(|(tt, z)| (tt / scale, z * a)).collect())
-                    .unwrap_or_default()
+                load_surge_front_from(data_dir.as_deref(), SurgeFrontSource::MartinMoyceA225)
+                    .map_err(reference_error)?
+                    .into_iter()
+                    .map(|(tt, z)| (tt / scale, z * a))
+                    .collect()
             }
-            Case::YehPetroff { data_dir, .. } => {
-                YehPetroffSource::PysphForce.load_from_dir(data_dir.clone().unwrap_or_else(default_data_dir)).unwrap_or_default()
-            }
+            Case::YehPetroff { data_dir, .. } => YehPetroffSource::PysphForce.load_from(data_dir.as_deref()).map_err(reference_error)?,
             _ => Vec::new(),
         };
-        Evaluator {
+        Ok(Evaluator {
             case: case.clone(),
             dp: scene.numerics.dp,
             series: Vec::new(),
@@ -276,7 +286,7 @@ impl Evaluator {
             stoker,
             experiment,
             primary,
-        }
+        })
     }
 
     /// The state that sampling has built up, for a study's resume file (the rest is derived
@@ -502,11 +512,10 @@ impl Evaluator {
                 out.push(("rms_speed".into(), (v2 / snap.vel.len().max(1) as f64).sqrt()));
             }
             Case::Dambreak2d { a, data_dir } => {
-                let dir = data_dir.clone().unwrap_or_else(default_data_dir);
                 let g = 9.81;
                 let sim_z: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (t * (2.0 * g / a).sqrt(), v[0] / a)).collect();
                 for (name, src) in [("mm", SurgeFrontSource::MartinMoyceA225), ("ko", SurgeFrontSource::KoshizukaOkaExperiment)] {
-                    let Ok(exp) = load_surge_front_from_dir(&dir, src) else { continue };
+                    let Ok(exp) = load_surge_front_from(data_dir.as_deref(), src) else { continue };
                     let mut errs = Vec::new();
                     let mut abs_mm = Vec::new();
                     for (ts, z) in exp {
@@ -608,7 +617,6 @@ impl Evaluator {
                 }
             }
             Case::YehPetroff { data_dir, .. } => {
-                let dir = data_dir.clone().unwrap_or_else(default_data_dir);
                 let force: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[0])).collect();
                 let vel: Vec<(f64, f64)> = self.series.iter().map(|(t, v)| (*t, v[1])).collect();
                 if let Some((tp, fp)) = force.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)) {
@@ -641,7 +649,7 @@ impl Evaluator {
                         }
                     }
                 }
-                if let (Ok(exp), Some(ta)) = (YehPetroffSource::PysphVelocity.load_from_dir(&dir), first_crossing_time(&vel, 1.0)) {
+                if let (Ok(exp), Some(ta)) = (YehPetroffSource::PysphVelocity.load_from(data_dir.as_deref()), first_crossing_time(&vel, 1.0)) {
                     // The digitised velocity's time origin is the bore's arrival: align ours.
                     let shifted = shift_time(&vel, -ta);
                     if let Ok(s) = n_m_measures(&shifted, &exp) {
@@ -720,7 +728,7 @@ mod tests {
     }
 
     fn scene(rel: &str) -> Scene {
-        Scene::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../launch_configs").join(rel)).expect("scene")
+        Scene::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs").join(rel)).expect("scene")
     }
 
     /// The experiment columns carry the record in the series' units, interpolated at the
@@ -728,13 +736,13 @@ mod tests {
     /// case to be drawn over.
     #[test]
     fn experiment_columns_hold_the_record_in_the_series_units() {
-        let yp = Evaluator::new(&Case::YehPetroff { body: "column".into(), data_dir: None }, &scene("validation/yeh_petroff_3d.toml"));
+        let yp = Evaluator::new(&Case::YehPetroff { body: "column".into(), data_dir: None }, &scene("validation/yeh_petroff_3d.toml")).expect("evaluator");
         // Raad & Bidoae's force, digitised by PySPH: about 33 N at 0.40 s, none before 0.3 s.
         let peak = yp.experiment.iter().copied().fold((0.0, 0.0), |m: (f64, f64), p| if p.1 > m.1 { p } else { m });
         assert!((peak.0 - 0.40).abs() < 0.03 && (peak.1 - 33.0).abs() < 3.0, "peak {peak:?}");
         assert!((yp.experiment_at(peak.0) - peak.1).abs() < 1e-9);
         assert!(yp.experiment_at(-1.0).is_nan() && yp.experiment_at(100.0).is_nan());
-        let db = Evaluator::new(&Case::Dambreak2d { a: 0.05715, data_dir: None }, &scene("validation/dambreak_2d.toml"));
+        let db = Evaluator::new(&Case::Dambreak2d { a: 0.05715, data_dir: None }, &scene("validation/dambreak_2d.toml")).expect("evaluator");
         // Martin & Moyce's first reading: Z = 1.22 at T = 0.83 (x = Z a, t = T / sqrt(2 g / a));
         // at the knot T = 2.547 it reads Z = 2.995.
         let scale = (2.0 * 9.81 / 0.05715f64).sqrt();

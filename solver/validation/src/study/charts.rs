@@ -4,9 +4,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::run::RunRecord;
+use super::execute::RunRecord;
 use super::spec::StudySpec;
-use crate::error::{Result, SolverError};
+use pumpsph_core::error::{Result, SolverError};
 
 fn err(path: &Path, e: impl std::fmt::Display) -> SolverError {
     SolverError::io(path, std::io::Error::other(e.to_string()))
@@ -101,7 +101,7 @@ fn scatter(
 /// column (`cases::SERIES_OVERLAYS`: an analytic solution or an experiment) is drawn in black
 /// over the column it belongs to, once, from the first run that has it.
 fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
-    let cols = super::run::series_columns(records);
+    let cols = super::execute::series_columns(records);
     let runs: Vec<&RunRecord> = records.iter().filter(|r| !r.series.is_empty()).collect();
     if cols.is_empty() || runs.is_empty() {
         return Ok(());
@@ -210,8 +210,8 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
             root.draw(&Rectangle::new([(x, y), (x + col - 10, y + 30)], color_of(r.outcome.class()).filled()))
                 .map_err(|e| err(&path, e))?;
             let txt = match &r.outcome {
-                super::run::Outcome::Failed { time, .. } => format!("failed t={time:.3}s"),
-                super::run::Outcome::Stopped { time, .. } => format!("stopped t={time:.3}s"),
+                super::execute::Outcome::Failed { time, .. } => format!("failed t={time:.3}s"),
+                super::execute::Outcome::Stopped { time, .. } => format!("stopped t={time:.3}s"),
                 o => o.class().to_string(),
             };
             root.draw(&Text::new(txt, (x + 4, y + 8), ("sans-serif", 11).into_font().color(&WHITE))).map_err(|e| err(&path, e))?;
@@ -224,7 +224,7 @@ pub fn write_all(out: &Path, spec: &StudySpec, records: &[RunRecord], primary: &
 #[cfg(test)]
 mod tests {
     use super::{pareto, series_chart};
-    use crate::study::run::{Outcome, RunRecord};
+    use crate::study::execute::{Outcome, RunRecord};
 
     #[test]
     fn pareto_front_keeps_only_undominated_runs() {

@@ -24,8 +24,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::run::{csv_fields, metric_names, write_file as write, Outcome, RunRecord, CSV_FIXED as FIXED};
-use crate::error::{Result, SolverError};
+use super::execute::{csv_fields, metric_names, write_file as write, Outcome, RunRecord, CSV_FIXED as FIXED};
+use pumpsph_core::error::{Result, SolverError};
 
 /// A whole combine file.
 #[derive(Clone, Debug, Deserialize)]

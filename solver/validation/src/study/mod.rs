@@ -11,11 +11,11 @@ mod cases;
 mod charts;
 mod combine;
 mod resume;
-mod run;
+mod execute;
 mod spec;
 
 pub use cases::{Case, Evaluator};
 pub use combine::{combine_studies, read_study_csv, CombineMeta, CombineSpec, CombinedRun, Member};
 pub use resume::{resume_dir, RunResume};
-pub use run::{check_study, classify, peek_study, run_study, run_variant, run_variant_resumable, Outcome, Progress, RunRecord, StudyOptions, Tick};
+pub use execute::{check_study, classify, peek_study, run_study, run_variant, run_variant_resumable, Outcome, Progress, RunRecord, StudyOptions, Tick};
 pub use spec::{apply_overrides, AxisSpec, AxisValue, ClassifySpec, StudySpec};

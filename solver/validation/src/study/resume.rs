@@ -19,10 +19,10 @@
 use std::path::{Path, PathBuf};
 
 use super::cases::SERIES_WIDTH;
-use super::run::{Outcome, RunRecord};
+use super::execute::{Outcome, RunRecord};
 use super::spec::StudySpec;
-use crate::error::{Result, SolverError};
-use crate::io::checkpoint::{fnv1a, Reader};
+use pumpsph_core::error::{Result, SolverError};
+use pumpsph_core::io::checkpoint::{fnv1a, Reader};
 
 const MAGIC: &[u8; 13] = b"PUMPSPH-STUDY";
 const VERSION: u32 = 1;
@@ -75,13 +75,13 @@ pub(crate) struct Dec<'a>(Reader<'a>);
 
 impl<'a> Dec<'a> {
     fn new(bytes: &'a [u8], path: &'a Path) -> Self {
-        Dec(Reader { bytes, at: 0, path })
+        Dec(Reader::new(bytes, path))
     }
     pub(crate) fn err(&self, reason: impl Into<String>) -> SolverError {
         self.0.err(reason)
     }
     fn done(&self) -> Result<()> {
-        if self.0.at == self.0.bytes.len() { Ok(()) } else { Err(self.err("trailing bytes")) }
+        if self.0.remaining() == 0 { Ok(()) } else { Err(self.err("trailing bytes")) }
     }
     pub(crate) fn u64(&mut self) -> Result<u64> {
         let mut a = [0u8; 8];
@@ -94,8 +94,8 @@ impl<'a> Dec<'a> {
     /// A length that must fit in what is left of the file at `min_size` bytes per element.
     pub(crate) fn len(&mut self, min_size: usize) -> Result<usize> {
         let n = self.u64()?;
-        if n.saturating_mul(min_size.max(1) as u64) > (self.0.bytes.len() - self.0.at) as u64 {
-            return Err(self.err(format!("a length of {n} at byte {} overruns the file", self.0.at)));
+        if n.saturating_mul(min_size.max(1) as u64) > self.0.remaining() as u64 {
+            return Err(self.err(format!("a length of {n} at byte {} overruns the file", self.0.position())));
         }
         Ok(n as usize)
     }
@@ -187,7 +187,7 @@ pub(crate) fn fingerprint(spec: &StudySpec, scene_table: &toml::Table) -> u64 {
     let mut text = toml::to_string(scene_table).unwrap_or_default();
     let what = (&spec.case, &spec.classify, spec.study.end_time, spec.study.sample_every);
     text.push_str(&serde_json::to_string(&what).unwrap_or_default());
-    text.push_str(crate::VERSION);
+    text.push_str(pumpsph_core::VERSION);
     fnv1a(text.as_bytes())
 }
 
@@ -251,7 +251,7 @@ impl RunResume {
                 path.parent().map_or_else(String::new, |p| p.display().to_string())
             )));
         }
-        Ok(Some((body[d.0.at..].to_vec(), same)))
+        Ok(Some((body[d.0.position()..].to_vec(), same)))
     }
 
     /// Save a run in progress: its counters, the evaluator's state and the solver checkpoint.

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::cases::Case;
-use crate::error::{Result, SolverError};
+use pumpsph_core::error::{Result, SolverError};
 
 /// A whole study file.
 #[derive(Clone, Debug, Serialize, Deserialize)]

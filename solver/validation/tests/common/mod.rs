@@ -3,11 +3,11 @@
 
 use std::path::PathBuf;
 
-use pumpsph_solver::scene::Scene;
+use pumpsph_scene::Scene;
 
 /// Path of a file under the workspace's `launch_configs/`.
 pub fn config(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../launch_configs").join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs").join(rel)
 }
 
 /// Load a scene from `launch_configs/`.

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use pumpsph_solver::D2;
+use pumpsph_core::D2;
 
 #[test]
 fn paddle_torque_balances_fluid_angular_momentum() {

@@ -1,11 +1,11 @@
 //! The delta term smooths density: at the crest of a density bump it is negative, and it
 //! matches delta h c0 times the Laplacian of the bump (Molteni & Colagrossi 2009).
 
-use pumpsph_solver::bodies::BodyMotionKind;
-use pumpsph_solver::geometry::shapes::{Lattice, Region, Shape};
-use pumpsph_solver::neighbours::Periodicity;
-use pumpsph_solver::params::{DensityDiffusion, Integrator, TimeStep, Viscosity};
-use pumpsph_solver::{Setup, Simulation, D2};
+use pumpsph_core::bodies::BodyMotionKind;
+use pumpsph_geometry::shapes::{Lattice, Region, Shape};
+use pumpsph_core::neighbours::Periodicity;
+use pumpsph_core::params::{DensityDiffusion, Integrator, TimeStep, Viscosity};
+use pumpsph_core::{Setup, Simulation, D2};
 
 /// d rho / dt at the centre of a Gaussian bump in fluid at rest.
 fn drho_dt_at_crest(delta: DensityDiffusion) -> (f64, f64) {

@@ -9,7 +9,7 @@
 //! 1 099 s of it in the three binaries' tests). The short API tests stay in files of their
 //! own beside this folder.
 //!
-//! Run one module with `cargo test -p pumpsph-solver --test physics pump_3d::`.
+//! Run one module with `cargo test -p pumpsph-validation --test physics pump_3d::`.
 
 #[path = "../common/mod.rs"]
 mod common;

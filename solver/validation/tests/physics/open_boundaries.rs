@@ -4,8 +4,8 @@
 //! the density coupling is shown failing on a high level. (The matched inlet is exercised by
 //! the 2D pump test.)
 
-use pumpsph_solver::scene::Scene;
-use pumpsph_solver::D2;
+use pumpsph_scene::Scene;
+use pumpsph_core::D2;
 
 /// Light artificial viscosity (alpha 0.02).
 const ARTIFICIAL: &str = r#"{ model = "artificial", alpha = 0.02 }"#;
@@ -70,14 +70,14 @@ outline = {{ shape = "rectangle", u = [0.0, 1.0, 0.0], half_u = 0.06 }}
 
 /// Run to `t_end`, returning the time-averaged mid-section flow over the second half and the
 /// fluid counts at the start and end.
-fn run(scene: &Scene, t_end: f64) -> (f64, usize, usize, pumpsph_solver::Simulation<D2>) {
+fn run(scene: &Scene, t_end: f64) -> (f64, usize, usize, pumpsph_core::Simulation<D2>) {
     let mut sim = scene.build_into::<D2>().expect("build");
     let n0 = sim.fluid().len();
     let (mut q, mut tw) = (0.0, 0.0);
     while sim.time() < t_end {
         let info = sim.step().unwrap_or_else(|e| panic!("step: {e}"));
         if info.time > 0.5 * t_end {
-            let s = pumpsph_solver::measure::section(&sim, &scene.sections[0]);
+            let s = pumpsph_core::measure::section(&sim, &scene.sections[0]);
             q += s.flow_rate * info.dt;
             tw += info.dt;
         }
@@ -178,7 +178,7 @@ fn an_outlet_takes_the_fluid_that_passes_beside_or_behind_its_buffer() {
     table["fluid"].as_array_mut().expect("fluid").push(toml::Value::Table(block));
     let scene = Scene::from_toml(&toml::to_string(&table).expect("toml"), "channel.toml", std::path::Path::new(".")).expect("scene");
     let mut sim = scene.build_into::<D2>().expect("build");
-    let beyond = |sim: &pumpsph_solver::Simulation<D2>| sim.fluid().pos64.iter().filter(|p| p.x > 0.59).count();
+    let beyond = |sim: &pumpsph_core::Simulation<D2>| sim.fluid().pos64.iter().filter(|p| p.x > 0.59).count();
     let start = beyond(&sim);
     assert!(start >= 2, "the block behind the buffer was not built ({start} particles)");
     let mut most = 0;
@@ -275,15 +275,15 @@ fn run_column(scene: &Scene) -> ColumnRun {
     let mut tw = 0.0;
     while sim.time() < 0.6 {
         let info = sim.step().unwrap_or_else(|e| panic!("step: {e}"));
-        let q = pumpsph_solver::measure::section(&sim, &mid).flow_rate / height;
+        let q = pumpsph_core::measure::section(&sim, &mid).flow_rate / height;
         if info.time <= 0.2 {
             r.displacement += q * info.dt;
         }
         if info.time > 0.35 {
             let zones: Vec<f64> = sim.open_boundaries().map(|(_, st)| st.pressure).collect();
             r.speed += q * info.dt;
-            r.p_near_in += pumpsph_solver::measure::section(&sim, &near_in).pressure * info.dt;
-            r.p_near_out += pumpsph_solver::measure::section(&sim, &near_out).pressure * info.dt;
+            r.p_near_in += pumpsph_core::measure::section(&sim, &near_in).pressure * info.dt;
+            r.p_near_out += pumpsph_core::measure::section(&sim, &near_out).pressure * info.dt;
             r.p_zone_in += zones[0] * info.dt;
             r.p_zone_out += zones[1] * info.dt;
             tw += info.dt;
@@ -363,7 +363,7 @@ fn a_restart_may_change_a_zones_controls_but_not_its_geometry() {
     // zone's surface moved (its buffer particles sit on the old one).
     let base = channel_text("velocity = { mode = \"fixed\", speed = 0.5 }", "pressure = 2e4\nthrottle_zeta = 4.0");
     let parse = |text: &str| Scene::from_toml(text, "channel.toml", std::path::Path::new(".")).expect("scene");
-    let mut a = pumpsph_solver::scene::build(&parse(&base)).expect("build");
+    let mut a = pumpsph_scene::build(&parse(&base)).expect("build");
     for _ in 0..5 {
         a.step().expect("step");
     }
@@ -371,12 +371,12 @@ fn a_restart_may_change_a_zones_controls_but_not_its_geometry() {
     a.write_checkpoint(&mut ckpt).expect("checkpoint");
     let path = std::path::Path::new("rig.ckpt");
     let controls = base.replace("throttle_zeta = 4.0", "throttle_zeta = 9.0\nvelocity = { mode = \"throughput\" }\nrelaxation = 0.01").replace("pressure = 2e4", "pressure = 3e4");
-    let mut b = pumpsph_solver::scene::build(&parse(&controls)).expect("build");
+    let mut b = pumpsph_scene::build(&parse(&controls)).expect("build");
     b.read_checkpoint(&ckpt, path).expect("a restart with new zone controls");
     assert_eq!(b.step_count(), 5);
     b.step().expect("step after the restart");
     let moved = base.replace("point = [0.55, 0.05, 0.0]", "point = [0.5, 0.05, 0.0]");
-    let e = pumpsph_solver::scene::build(&parse(&moved)).expect("build").read_checkpoint(&ckpt, path).expect_err("moved zone");
+    let e = pumpsph_scene::build(&parse(&moved)).expect("build").read_checkpoint(&ckpt, path).expect_err("moved zone");
     assert!(e.to_string().contains("different"), "{e}");
 }
 
@@ -405,7 +405,7 @@ shapes = [{{ type = "box", lo = [-0.01, -0.01, 0.0], hi = [0.01, 0.01, 0.0] }}, 
     );
     let scene = Scene::from_toml(&text, "ring.toml", std::path::Path::new(".")).expect("scene");
     let mut sim = scene.build_into::<D2>().expect("build");
-    let count = |sim: &pumpsph_solver::Simulation<D2>, r0: f64, r1: f64| {
+    let count = |sim: &pumpsph_core::Simulation<D2>, r0: f64, r1: f64| {
         sim.fluid().pos64.iter().filter(|p| (r0..r1).contains(&p.x.hypot(p.y))).count()
     };
     let (disc0, outside0) = (count(&sim, 0.0, 0.02), count(&sim, 0.07, 1.0));

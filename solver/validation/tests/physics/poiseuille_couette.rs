@@ -4,9 +4,9 @@
 
 use crate::common;
 
-use pumpsph_solver::analytic::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
-use pumpsph_solver::scene::Scene;
-use pumpsph_solver::D2;
+use pumpsph_validation::reference::poiseuille_couette::{couette_startup_converged, poiseuille_startup_converged};
+use pumpsph_scene::Scene;
+use pumpsph_core::D2;
 
 const L: f64 = 1e-3;
 const NU: f64 = 1e-6;

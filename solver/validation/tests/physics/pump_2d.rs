@@ -6,9 +6,9 @@
 
 use crate::common;
 
-use pumpsph_solver::measure::pump::PumpReading;
-use pumpsph_solver::scene::MotionProfile;
-use pumpsph_solver::D2;
+use pumpsph_core::measure::pump::PumpReading;
+use pumpsph_scene::MotionProfile;
+use pumpsph_core::D2;
 
 #[derive(Default, Debug)]
 struct Window {
@@ -21,12 +21,16 @@ struct Window {
     shaft: f64,
     /// Hydraulic power rho0 g Q_d H (W per metre), time-integrated.
     hydraulic: f64,
+    /// Head (m), time-integrated.
+    head: f64,
+    /// Discharge flow over the window's first and second halves (m^2/s), time-integrated.
+    q_halves: [f64; 2],
 }
 
 #[test]
 fn coarse_pump_pumps() {
     let mut scene = common::scene("pump/pump_2d.toml");
-    // 7 mm, the coarsest spacing of the resolution study (VALIDATION.md section 5), to keep CI
+    // 7 mm, the coarsest spacing of the resolution study (VALIDATION.md, the 2D pump), to keep CI
     // under 30 min: 113 s alone on 2 cores against 178 s at 6 mm, and 6 mm's 524 s in the CI of
     // 2026-12-21 (AMD EPYC, sharing the cores with the other tests). The checks below hold at
     // both spacings.
@@ -35,7 +39,7 @@ fn coarse_pump_pumps() {
     scene.physics.speed_ref = std::f64::consts::PI * 0.319 * 800.0 / 60.0;
     let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
     scene.bodies[imp].profile = Some(MotionProfile {
-        rpm: vec![[0.0, 0.0], [0.05, 400.0], [0.3, 400.0], [0.35, 800.0]],
+        rpm: vec![[0.0, 0.0], [0.05, 400.0], [0.4, 400.0], [0.45, 800.0]],
         velocity: [0.0; 3],
     });
     let mut sim = scene.build_into::<D2>().expect("build");
@@ -44,7 +48,8 @@ fn coarse_pump_pumps() {
     let id = sim.body_id("impeller").expect("body");
     let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
     let (suction, discharge) = (sec("suction"), sec("discharge"));
-    let windows = [(0.2, 0.3), (0.42, 0.5)];
+    // Each window is the last 0.1 s of a speed's hold, when the loop has settled at it.
+    let windows = [(0.3, 0.4), (0.6, 0.7)];
     let mut w = [Window::default(), Window::default()];
     while sim.time() < windows[1].1 {
         let t = sim.time();
@@ -52,8 +57,8 @@ fn coarse_pump_pumps() {
         let info = sim.step().unwrap_or_else(|e| panic!("pump blew up: {e}"));
         for (k, (a, b)) in windows.iter().enumerate() {
             if info.time > *a && info.time <= *b {
-                let s = pumpsph_solver::measure::section(&sim, &suction);
-                let d = pumpsph_solver::measure::section(&sim, &discharge);
+                let s = pumpsph_core::measure::section(&sim, &suction);
+                let d = pumpsph_core::measure::section(&sim, &discharge);
                 let x = &mut w[k];
                 x.t += info.dt;
                 let body = &sim.bodies()[id];
@@ -77,6 +82,8 @@ fn coarse_pump_pumps() {
                 let point = reading.point(rho0, None);
                 x.shaft += point.shaft_power * info.dt;
                 x.hydraulic += point.hydraulic_power * info.dt;
+                x.head += point.head * info.dt;
+                x.q_halves[usize::from(info.time > 0.5 * (a + b))] += d.flow_rate * info.dt;
             }
         }
     }
@@ -85,6 +92,10 @@ fn coarse_pump_pumps() {
         x.q_suction /= x.t;
         x.q_discharge /= x.t;
         x.dp /= x.t;
+        x.head /= x.t;
+        for q in &mut x.q_halves {
+            *q /= 0.5 * x.t;
+        }
     }
     let eta = |x: &Window| x.hydraulic / x.shaft;
     let n1 = sim.fluid().len();
@@ -92,15 +103,10 @@ fn coarse_pump_pumps() {
     println!("400 rpm: {:?}\n800 rpm: {:?}\nfluid {n0} -> {n1}, impeller angle {angle:.2} rad", w[0], w[1]);
     println!("hydraulic efficiency: {:.3} at 400 rpm, {:.3} at 800 rpm", eta(&w[0]), eta(&w[1]));
     assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
-    // The plant must carry a real flow, not only the sign of a leak. Until session 25 the scene
-    // shifted with `ignore_boundaries`, which moved the fluid into the blades, drained the
-    // closed loop's pressure and held it near shut-off: 0.002-0.006 m2/s at 400 rpm and
-    // 0.014-0.018 at 800 rpm (suction, discharge), where the affinity law from the 1450 rpm
-    // point of that time (95 m3/h at 6 mm) says 0.38 and 0.77 m2/s (VALIDATION.md section 5).
-    // With `ignore_fixed` and the loop started at the zones' 3 bar (session 26, this test,
-    // 2026-12-21): 0.129 / 0.135 m2/s at 400 rpm (still accelerating) and 0.785 / 0.789 at
-    // 800 rpm. Bounds: 0.05 and 0.35 m2/s, which the stalled plant fails by a factor of 8 to 20.
-    // At 7 mm (this test from 2026-12-21): 0.064 / 0.078 m2/s at 400 rpm, 0.674 / 0.726 at 800.
+    // The plant must carry a real flow, not only the sign of a leak: a plant stalled near
+    // shut-off (shifting that moved fluid into the blades, docs/2026-12-17-pump-2d-energy-source.md)
+    // carried 0.002-0.006 m2/s at 400 rpm and 0.014-0.018 at 800 rpm, where the affinity law
+    // from the 1450 rpm point says about 0.38 and 0.77 m2/s (per metre of depth).
     for (x, rpm, least) in [(&w[0], 400.0, 0.05), (&w[1], 800.0, 0.35)] {
         assert!(
             x.q_suction > least && x.q_discharge > least,
@@ -109,18 +115,16 @@ fn coarse_pump_pumps() {
         assert!(x.torque < 0.0, "{rpm} rpm: the fluid torque must oppose the rotation: {x:?}");
         assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
     }
-    let ratio = w[1].dp / w[0].dp;
-    // The affinity law says 4 (pressure rise as the square of speed). Measured 2026-12-21 with
-    // the scene's shifting `ignore_fixed` from 3 bar: 41.4 -> 118.8 kPa, ratio 2.87, the 400
-    // rpm flow still accelerating; fluid count 7 289 -> 7 316. On 2026-12-17 with
-    // `ignore_boundaries` (the stalled plant): 26.4 -> 114.8 kPa, ratio 4.35. With shifting
-    // `full` (the scene before session 19) it was 17.4 that day and the test failed: that mode
-    // makes pressure without work. With today's scene (started at 3 bar) `full` no longer
-    // fails here: ratio 2.24 at 6 mm and 2.62 at 7 mm, flows 0.26 / 0.27 and 0.19 / 0.22 m2/s
-    // at 400 rpm (measured 2026-12-21), so this test does not catch that fault any more (only
-    // the energy budgets of VALIDATION.md sections 5-6, not a test, showed it). At 7 mm (2026-12-21): 34.7 -> 123.3 kPa,
-    // ratio 3.55; fluid count 5 226 -> 5 267. Tolerance: 2 to 6.
-    assert!(ratio > 2.0 && ratio < 6.0, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.2}, expected 2 to 6 (4 by the affinity law)");
+    // Settled: the discharge flow of the window's two halves within 5 % of each other.
+    for (x, rpm) in [(&w[0], 400.0), (&w[1], 800.0)] {
+        let [q1, q2] = x.q_halves;
+        assert!((q2 - q1).abs() < 0.05 * q1.abs().max(q2.abs()), "{rpm} rpm: the flow has not settled over its window ({q1:.4} then {q2:.4} m2/s)");
+    }
+    // The affinity law: at one throttle, head goes as the square of speed, 4 from 400 to
+    // 800 rpm; within 15 %.
+    let ratio = w[1].head / w[0].head;
+    println!("head {:.3} m at 400 rpm, {:.3} m at 800 rpm: ratio {ratio:.3}", w[0].head, w[1].head);
+    assert!((ratio / 4.0 - 1.0).abs() < 0.15, "head must rise as the square of speed: ratio 800/400 rpm = {ratio:.3}, the affinity law says 4 (tolerance 15 %)");
     assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
     // First law between the flanges: the through-flow cannot gain more power than the shaft
     // gives (rho0 g Q_d H, against -T omega; in both windows the flow is accelerating, which
@@ -128,7 +132,7 @@ fn coarse_pump_pumps() {
     // 800 rpm. It does not catch shifting `full` (0.517 / 0.776): neither does
     // the passages' energy budget in this window (shells at r = 100 and 150 mm, 160 samples
     // over 0.42-0.5 s: energy flux gain / blade work 1.50 with `ignore_fixed`, 1.37 with `full`;
-    // VALIDATION.md section 6).
+    // docs/2026-12-17-pump-3d-head-losses.md).
     for (x, rpm) in [(&w[0], 400.0), (&w[1], 800.0)] {
         let e = eta(x);
         assert!(e > 0.0 && e < 1.0, "{rpm} rpm: hydraulic power / shaft power = {e:.3} at the flanges, must lie in (0, 1): {x:?}");

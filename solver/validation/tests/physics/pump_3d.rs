@@ -6,11 +6,11 @@
 
 use crate::common;
 
-use pumpsph_solver::geometry::pump3d::Zone;
-use pumpsph_solver::geometry::shapes::Lattice;
-use pumpsph_solver::math::VectorOps;
-use pumpsph_solver::scene::{MotionProfile, Scene};
-use pumpsph_solver::D3;
+use pumpsph_pump::pump3d::Zone;
+use pumpsph_geometry::shapes::Lattice;
+use pumpsph_core::math::VectorOps;
+use pumpsph_scene::{MotionProfile, Scene};
+use pumpsph_core::D3;
 
 fn pump_scene(dp: f64) -> Scene {
     let mut s = common::scene("pump/pump_3d.toml");
@@ -30,7 +30,7 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
             .open_boundaries
             .iter()
             .filter_map(|z| match &z.surface {
-                pumpsph_solver::open_boundary::ZoneSurface::Plane { point, normal, .. } => Some((*point, *normal, z.layers as f64 * dp)),
+                pumpsph_core::open_boundary::ZoneSurface::Plane { point, normal, .. } => Some((*point, *normal, z.layers as f64 * dp)),
                 _ => None,
             })
             .collect();
@@ -65,11 +65,11 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
         assert!(scene.probes.len() >= 20, "the station budget needs the scene's taps");
         for p in &scene.probes {
             assert_eq!(pm.zone(p.point, dp, &camber), Zone::Wet, "tap {} is not in the wetted volume", p.name);
-            let v = pumpsph_solver::measure::probe(&sim, p.point);
+            let v = pumpsph_core::measure::probe(&sim, p.point);
             assert!(v.kernel_sum > 0.5 && v.pressure.is_finite(), "dp {dp}: tap {} reads kernel sum {}", p.name, v.kernel_sum);
         }
         for z in &scene.open_boundaries {
-            if let pumpsph_solver::open_boundary::ZoneSurface::Plane { point, .. } = &z.surface {
+            if let pumpsph_core::open_boundary::ZoneSurface::Plane { point, .. } = &z.surface {
                 assert_eq!(pm.zone(*point, dp, &camber), Zone::Wet, "zone {} is not in the wetted volume", z.name);
             }
         }
@@ -121,7 +121,7 @@ fn coarse_3d_pump_turns_pushes_and_builds_head() {
     // speed: torque -460 to -630 N m, discharge flow 2.6e-3 rising to 1.2e-2 m3/s, p_d - p_s
     // 220-260 kPa (the start-up's pressure wave; it falls to 2 kPa by 5 ms, so the window
     // must not be moved later without a new look). The earlier 5 ms start with a 6-10 ms
-    // window took 1 550 steps. With the valve's speed from the flux it absorbs (session 16):
+    // window took 1 550 steps. With the valve's speed from the flux it absorbs (2026-12-17):
     // -515 N m, 5.3e-3 m3/s and 207 kPa over the window.
     scene.bodies[imp].profile = Some(MotionProfile { rpm: vec![[0.0, 0.0], [0.002, 1450.0]], velocity: [0.0; 3] });
     let mut sim = scene.build_into::<D3>().expect("build");
@@ -135,8 +135,8 @@ fn coarse_3d_pump_turns_pushes_and_builds_head() {
         scene.apply_profiles(&mut sim, now).expect("profile");
         let info = sim.step().unwrap_or_else(|e| panic!("3D pump blew up: {e}"));
         if info.time > t0 {
-            let s = pumpsph_solver::measure::section(&sim, &suction);
-            let d = pumpsph_solver::measure::section(&sim, &discharge);
+            let s = pumpsph_core::measure::section(&sim, &suction);
+            let d = pumpsph_core::measure::section(&sim, &discharge);
             t += info.dt;
             torque += sim.bodies()[id].axial_torque() * info.dt;
             q_d += d.flow_rate * info.dt;

@@ -4,16 +4,17 @@
 //! `ignore_fixed`) keeps pushing fluid into the gap that dynamic boundaries hold open, the
 //! walls push it back, and the continuity density climbs without the fluid being compressed:
 //! the mean pressure rises without end. It is part of what drains the 3D pump, where the
-//! inlet removes the excess mass to hold its pressure (VALIDATION.md section 6, session 10:
+//! inlet removes the excess mass to hold its pressure (docs/2026-12-16-pump-3d-zones-head-budget-drift.md:
 //! `ignore_boundaries` slows that drain by a third but does not stop it).
 //!
 //! The cure is `shifting.continuity`: a shift moves fixed-mass particles, so it must enter the
-//! continuity equation like any other motion. With it, `full` drifts no more than the loop
-//! without shifting at all.
+//! continuity equation like any other motion. This test holds the two settings the scenes use
+//! to the law (the mean pressure of a closed loop at constant speed levels off); it goes red
+//! when a shifting setting starts creating density.
 
 use crate::common;
 
-use pumpsph_solver::D2;
+use pumpsph_core::D2;
 
 /// Mean pressure of the fluid (Pa) 0.5 and 1.5 s after the paddle loop's wheel reaches its
 /// speed, with shifting `mode`, its displacement entering continuity or not. The scene's
@@ -31,7 +32,7 @@ fn mean_pressures(mode: &str, continuity: bool) -> (f64, f64) {
     profile.rpm = vec![[0.0, 0.0], [1.0, 120.0]];
     let (t_a, t_b) = (1.5, 2.5);
     let mut sim = scene.build_into::<D2>().expect("build");
-    let mean = |sim: &pumpsph_solver::Simulation<D2>| {
+    let mean = |sim: &pumpsph_core::Simulation<D2>| {
         let c = sim.constants();
         let f = sim.fluid();
         f.rho.iter().map(|&r| c.pressure(r) as f64).sum::<f64>() / f.len() as f64
@@ -49,19 +50,16 @@ fn mean_pressures(mode: &str, continuity: bool) -> (f64, f64) {
 }
 
 #[test]
-fn shifting_across_boundaries_pumps_density_into_a_closed_loop_unless_it_enters_continuity() {
-    // Measured 2026-12-21, mean fluid pressure at 1.5 / 2.5 s (0.5 / 1.5 s at 120 rpm):
-    // ignore_boundaries 1.38 / 1.38 kPa, full 1.95 / 2.99 kPa, still rising linearly (about 1
-    // kPa/s, as over 2-4 s of the scene's own start: 1.96 / 3.94 kPa, 2026-12-16), full with
-    // continuity 0.91 / 1.11 kPa (the upper-leg probe also gave, with the scene's start, none
-    // 0.94 / 1.25 and ignore_fixed 1.72 / 3.32 kPa at 2 / 4 s). The dynamic pressure of the
-    // 1 m/s tip speed is 0.5 kPa, rho0 c0^2 = 225 kPa. Thresholds: a rise below 0.5 kPa holds,
-    // one above 0.7 kPa pumps.
+fn a_closed_loops_mean_pressure_levels_off_with_shifting_that_keeps_its_mass() {
+    // Mass is fixed in the closed loop, so once the wheel turns at constant speed the mean
+    // pressure must level off: a rise of more than 0.5 kPa over the second of constant speed
+    // (the tip speed's dynamic pressure is 0.5 kPa, rho0 c0^2 = 225 kPa) means the method
+    // creates density. Measured 2026-12-21 at 1.5 / 2.5 s: ignore_boundaries 1.38 / 1.38 kPa,
+    // full with continuity 0.91 / 1.11 kPa; full without continuity, which the scenes do not
+    // use, climbed 1.95 / 2.99 kPa (about 1 kPa/s, docs/2026-12-16-shifting-across-boundaries.md).
     let (ib_a, ib_b) = mean_pressures("ignore_boundaries", false);
-    let (full_a, full_b) = mean_pressures("full", false);
     let (fc_a, fc_b) = mean_pressures("full", true);
-    println!("mean fluid pressure 1.5 s -> 2.5 s: ignore_boundaries {ib_a:.0} -> {ib_b:.0} Pa, full {full_a:.0} -> {full_b:.0} Pa, full with continuity {fc_a:.0} -> {fc_b:.0} Pa");
-    assert!(ib_b - ib_a < 500.0, "ignore_boundaries: the closed loop's pressure still climbs ({ib_a:.0} -> {ib_b:.0} Pa)");
-    assert!(full_b - full_a > 700.0, "full shifting no longer pumps density ({full_a:.0} -> {full_b:.0} Pa): update the scenes' notes and VALIDATION.md");
-    assert!(fc_b - fc_a < 500.0, "full shifting with continuity still pumps density ({fc_a:.0} -> {fc_b:.0} Pa)");
+    println!("mean fluid pressure 1.5 s -> 2.5 s: ignore_boundaries {ib_a:.0} -> {ib_b:.0} Pa, full with continuity {fc_a:.0} -> {fc_b:.0} Pa");
+    assert!((ib_b - ib_a).abs() < 500.0, "ignore_boundaries: the closed loop's pressure does not level off ({ib_a:.0} -> {ib_b:.0} Pa)");
+    assert!((fc_b - fc_a).abs() < 500.0, "full shifting with continuity: the closed loop's pressure does not level off ({fc_a:.0} -> {fc_b:.0} Pa)");
 }

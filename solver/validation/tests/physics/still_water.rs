@@ -3,7 +3,7 @@
 
 use crate::common;
 
-use pumpsph_solver::scene::build;
+use pumpsph_scene::build;
 
 fn settle(rel: &str, surface: f64, probe_z: f64) {
     let scene = common::scene(rel);

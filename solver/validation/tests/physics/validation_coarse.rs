@@ -3,14 +3,14 @@
 
 use crate::common;
 
-use pumpsph_solver::study::{run_variant, Outcome, StudySpec};
+use pumpsph_validation::study::{run_variant, Outcome, StudySpec};
 
 fn study(rel: &str) -> StudySpec {
     StudySpec::load(&common::config(rel)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Run one variant (by label) of a shipped study file.
-fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_solver::study::RunRecord {
+fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_validation::study::RunRecord {
     let mut spec = study(rel);
     if end_time.is_some() {
         spec.study.end_time = end_time;
@@ -23,8 +23,8 @@ fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_solver::stu
         .find(|(l, _, _)| label.split(" & ").all(|part| l.iter().any(|x| x == part)))
         .unwrap_or_else(|| panic!("no variant {label}"));
     let mut table: toml::Table = toml::from_str(&text).expect("toml");
-    pumpsph_solver::study::apply_overrides(&mut table, &set, "test").expect("overrides");
-    let scene = pumpsph_solver::scene::Scene::from_toml(
+    pumpsph_validation::study::apply_overrides(&mut table, &set, "test").expect("overrides");
+    let scene = pumpsph_scene::Scene::from_toml(
         &toml::to_string(&table).expect("toml"),
         label,
         scene_path.parent().expect("dir"),

@@ -1,5 +1,5 @@
 //! Yeh & Petroff (University of Washington) 3D dam break on a tall square column: reference
-//! records in `tests/data/case1_yeh_petroff/` and the constants needed to compare with them.
+//! records in `data/case1_yeh_petroff/` and the constants needed to compare with them.
 //!
 //! Records (all digitised from published figures, see that folder's README.md):
 //! - force: total horizontal force `Fx` [N] on the column vs `t` [s], **time origin = gate
@@ -13,7 +13,7 @@
 
 use std::path::Path;
 
-use super::timeseries::{read_two_columns, ReadError};
+use super::timeseries::{parse_two_columns, read_two_columns, ReadError};
 
 /// PySPH's shift of simulated time before comparing with the velocity record [s]:
 /// `t_compare = t_sim - 0.238` (pysph/examples/db_3d_yeh.py).
@@ -23,7 +23,7 @@ pub const PYSPH_VELOCITY_TIME_SHIFT_S: f64 = 0.238;
 /// at the bottom corner behind the water column: 0.146 m upstream of the column face.
 pub const VELOCITY_PROBE_M: [f64; 3] = [0.754, 0.31, 0.026];
 
-/// One record in `tests/data/case1_yeh_petroff/`.
+/// One record in `data/case1_yeh_petroff/`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum YehPetroffSource {
     /// PySPH digitisation of Raad & Bidoae (2005) Fig. 18: `t` [s], `Fx` [N]; 329 rows.
@@ -35,7 +35,7 @@ pub enum YehPetroffSource {
 }
 
 impl YehPetroffSource {
-    /// Path relative to `tests/data/`.
+    /// Path relative to `solver/validation/data/`.
     pub fn relative_path(self) -> &'static str {
         match self {
             YehPetroffSource::PysphForce => "case1_yeh_petroff/pysph_yeh_petroff_force.txt",
@@ -46,7 +46,30 @@ impl YehPetroffSource {
         }
     }
 
-    /// Load the record (values unchanged, SI units) from a `tests/data` directory.
+    /// The record as shipped in this crate's `data/` folder (embedded at build time).
+    pub fn embedded(self) -> &'static [u8] {
+        match self {
+            YehPetroffSource::PysphForce => include_bytes!("../../data/case1_yeh_petroff/pysph_yeh_petroff_force.txt"),
+            YehPetroffSource::PysphVelocity => include_bytes!("../../data/case1_yeh_petroff/pysph_yeh_petroff_velocity.txt"),
+            YehPetroffSource::AnugaForceSorted => include_bytes!("../../data/case1_yeh_petroff/anuga_for_exp_force_sorted.txt"),
+        }
+    }
+
+    /// Load the record from its embedded copy.
+    pub fn load(self) -> Result<Vec<(f64, f64)>, ReadError> {
+        parse_two_columns(&String::from_utf8_lossy(self.embedded()), &format!("pumpsph-validation data/{}", self.relative_path()))
+    }
+
+    /// Load the record from a data directory laid out as this crate's `data/`, or from the
+    /// embedded copy when `data_dir` is `None`.
+    pub fn load_from(self, data_dir: Option<&Path>) -> Result<Vec<(f64, f64)>, ReadError> {
+        match data_dir {
+            Some(d) => self.load_from_dir(d),
+            None => self.load(),
+        }
+    }
+
+    /// Load the record from a data directory laid out as this crate's `data/`.
     pub fn load_from_dir(self, data_dir: impl AsRef<Path>) -> Result<Vec<(f64, f64)>, ReadError> {
         read_two_columns(data_dir.as_ref().join(self.relative_path()))
     }
@@ -56,11 +79,13 @@ impl YehPetroffSource {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::analytic::error_measures::n_m_measures;
+    use crate::reference::error_measures::n_m_measures;
 
     fn load(s: YehPetroffSource) -> Vec<(f64, f64)> {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data");
-        s.load_from_dir(dir).unwrap_or_else(|e| panic!("{e}"))
+        let embedded = s.load().unwrap_or_else(|e| panic!("{e}"));
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+        assert_eq!(embedded, s.load_from_dir(dir).unwrap_or_else(|e| panic!("{e}")), "embedded copy of {s:?}");
+        embedded
     }
 
     fn peak(rows: &[(f64, f64)]) -> (f64, f64) {

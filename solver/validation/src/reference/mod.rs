@@ -1,5 +1,5 @@
 //! Closed-form reference solutions, validation-data loaders and error measures used by the
-//! validation tests (see `tests/data/VALIDATION_REFERENCES.md`).
+//! validation tests (see `solver/validation/data/VALIDATION_REFERENCES.md`).
 
 pub mod dambreak;
 pub mod error_measures;

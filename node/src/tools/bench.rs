@@ -1,44 +1,46 @@
-//! Solver benchmark: runs a scene for a fixed number of steps and reports its cost.
+//! `pumpsph bench`: run a scene for a fixed number of steps and report its cost.
 //!
-//! ```text
-//! cargo run --release -p pumpsph-solver --example benchmark -- [SCENE.toml] [--steps N] [--warmup N]
-//! ```
 //! Default scene: `launch_configs/benchmark/dambreak_dualsphysics.toml` (DualSPHysics's
-//! CaseDambreak). Threads: rayon's default (all cores) or `RAYON_NUM_THREADS`. The last line is
-//! one JSON object for scripts.
+//! CaseDambreak). Threads: rayon's default (all cores) or `RAYON_NUM_THREADS`. It prints
+//! particle counts, wall time, seconds per step, particle-steps per second (all particles, as
+//! DualSPHysics counts them), simulated seconds per wall hour, mean neighbours, time per phase,
+//! bytes per particle and a hash of the final state (an optimisation that claims to keep the
+//! physics must keep the hash); the last line is one JSON object for scripts.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use pumpsph_solver::scene::{build, Scene};
+use clap::Args;
+use pumpsph_scene::build;
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e}");
-        std::process::exit(2);
-    }
+use crate::error::Result;
+
+/// The benchmark scene when none is given, relative to the working directory.
+pub const DEFAULT_SCENE: &str = "launch_configs/benchmark/dambreak_dualsphysics.toml";
+
+/// `pumpsph bench` arguments.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Scene file (default launch_configs/benchmark/dambreak_dualsphysics.toml).
+    pub scene: Option<PathBuf>,
+    /// Timed steps.
+    #[arg(long, default_value_t = 200)]
+    pub steps: usize,
+    /// Untimed steps before them.
+    #[arg(long, default_value_t = 10)]
+    pub warmup: usize,
 }
 
-fn run() -> Result<(), String> {
-    let mut args = std::env::args().skip(1);
-    let mut scene_path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/benchmark/dambreak_dualsphysics.toml");
-    let mut steps = 200usize;
-    let mut warmup = 10usize;
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--steps" => steps = args.next().and_then(|s| s.parse().ok()).ok_or("--steps needs a number")?,
-            "--warmup" => warmup = args.next().and_then(|s| s.parse().ok()).ok_or("--warmup needs a number")?,
-            "-h" | "--help" => {
-                println!("usage: benchmark [SCENE.toml] [--steps N] [--warmup N]");
-                return Ok(());
-            }
-            other if other.starts_with('-') => return Err(format!("unknown option {other}")),
-            other => scene_path = PathBuf::from(other),
-        }
-    }
-    let scene = Scene::load(&scene_path).map_err(|e| e.to_string())?;
+/// Run the benchmark; prints the report and its JSON line.
+///
+/// # Errors
+/// The scene cannot be loaded or built, or the solver fails.
+pub fn run(a: BenchArgs) -> Result<i32> {
+    let scene_path = a.scene.unwrap_or_else(|| PathBuf::from(DEFAULT_SCENE));
+    let (steps, warmup) = (a.steps.max(1), a.warmup);
+    let scene = super::load_scene(&scene_path, None)?;
     let t_build = Instant::now();
-    let mut sim = build(&scene).map_err(|e| e.to_string())?;
+    let mut sim = build(&scene)?;
     let build_s = t_build.elapsed().as_secs_f64();
     let (nf, nb) = (sim.fluid_count(), sim.boundary_count());
     let threads = rayon::current_num_threads();
@@ -46,13 +48,13 @@ fn run() -> Result<(), String> {
     println!("particles  {} ({} fluid, {} boundary), built in {:.2} s", nf + nb, nf, nb, build_s);
     println!("threads    {threads}");
     for _ in 0..warmup {
-        sim.step().map_err(|e| e.to_string())?;
+        sim.step()?;
     }
     let p0 = sim.phase_times();
     let t_sim0 = sim.time();
     let t0 = Instant::now();
     for _ in 0..steps {
-        sim.step().map_err(|e| e.to_string())?;
+        sim.step()?;
     }
     let wall = t0.elapsed().as_secs_f64();
     let p1 = sim.phase_times();
@@ -80,5 +82,5 @@ fn run() -> Result<(), String> {
         sim.bytes_per_particle(),
         sim.state_hash()
     );
-    Ok(())
+    Ok(0)
 }

@@ -7,9 +7,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::error::{Result, SolverError};
-use crate::io::csv::CsvSeries;
-use crate::scene::{build, AnySimulation, Scene};
+use pumpsph_core::error::{Result, SolverError};
+use crate::csv::CsvSeries;
+use crate::{build, Scene};
+use pumpsph_core::DynSimulation;
 
 /// Where a batch run writes.
 #[derive(Clone, Debug)]
@@ -71,7 +72,7 @@ pub fn series_columns(scene: &Scene) -> Vec<String> {
 }
 
 /// One row of the series CSV.
-pub fn series_row(scene: &Scene, sim: &dyn crate::scene::DynSimulation) -> Vec<f64> {
+pub fn series_row(scene: &Scene, sim: &dyn DynSimulation) -> Vec<f64> {
     let mut r = vec![sim.time(), sim.dt(), sim.step_count() as f64];
     for p in &scene.probes {
         let v = sim.probe(p.point);
@@ -108,7 +109,7 @@ fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<(
 /// Run a scene to its end time, writing `series.csv`, `snapshot_NNNNN.vtk` and
 /// `checkpoint.bin` (the latest, replaced atomically) into `opts.out_dir`. On a solver failure
 /// the series so far, a last snapshot and the error are written before the error is returned.
-pub fn run_scene(scene: &Scene, opts: &RunOptions, mut progress: impl FnMut(&Progress)) -> Result<AnySimulation> {
+pub fn run_scene(scene: &Scene, opts: &RunOptions, mut progress: impl FnMut(&Progress)) -> Result<Box<dyn DynSimulation>> {
     std::fs::create_dir_all(&opts.out_dir).map_err(io_err(&opts.out_dir))?;
     let mut sim = build(scene)?;
     if let Some(ck) = &opts.restart {

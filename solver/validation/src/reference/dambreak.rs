@@ -9,7 +9,7 @@
 //! where `a` is the initial column **width** (base), the column height is `n^2 a` (n^2 = 2 in
 //! every table here), and `x_front` is measured from the back wall. This is Martin & Moyce's
 //! own `T = n t sqrt(g/a)` for n^2 = 2 and the convention PySPH uses for both Martin & Moyce
-//! and Koshizuka & Oka. Conversion per table (see `tests/data/case3_2d_dambreak/README.md`):
+//! and Koshizuka & Oka. Conversion per table (see `data/case3_2d_dambreak/README.md`):
 //!
 //! | source | file columns | conversion |
 //! |---|---|---|
@@ -29,12 +29,13 @@
 
 use std::path::Path;
 
-use super::timeseries::{read_two_columns, ReadError};
+use super::timeseries::{parse_two_columns, read_two_columns, ReadError};
 
-/// Gravity assumed to convert the dimensional DualSPHysics table [m/s^2].
-pub const G_STANDARD: f64 = 9.81;
+/// The gravity (m/s^2) DualSPHysics's Koshizuka & Oka table was made with, to make its
+/// dimensional time dimensionless (9.81, not standard gravity).
+pub const G_DUALSPHYSICS_TABLE: f64 = 9.81;
 
-/// One surge-front table in `tests/data/case3_2d_dambreak/`.
+/// One surge-front table in `data/case3_2d_dambreak/`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SurgeFrontSource {
     /// Martin & Moyce (1952) experiment, n^2 = 2, a = 1.125 in (PySPH digitisation).
@@ -62,7 +63,22 @@ impl SurgeFrontSource {
         SurgeFrontSource::TrixiMartinMoyce,
     ];
 
-    /// Path relative to `tests/data/`.
+    /// The table as shipped in this crate's `data/` folder (embedded at build time, so an
+    /// installed binary needs no data directory).
+    pub fn embedded(self) -> &'static [u8] {
+        match self {
+            SurgeFrontSource::MartinMoyceA1125 => include_bytes!("../../data/case3_2d_dambreak/martin_moyce_n2_2_a1.125in.txt"),
+            SurgeFrontSource::MartinMoyceA225 => include_bytes!("../../data/case3_2d_dambreak/martin_moyce_n2_2_a2.25in.txt"),
+            SurgeFrontSource::KoshizukaOkaExperiment => include_bytes!("../../data/case3_2d_dambreak/koshizuka_oka1996_exp.txt"),
+            SurgeFrontSource::KoshizukaOkaMps => include_bytes!("../../data/case3_2d_dambreak/koshizuka_oka1996_mps.txt"),
+            SurgeFrontSource::DualSphysicsKoshizukaOka => {
+                include_bytes!("../../data/case3_2d_dambreak/dualsphysics_EXP_X-DamTipPosition_Koshizula_Oka1996.txt")
+            }
+            SurgeFrontSource::TrixiMartinMoyce => include_bytes!("../../data/case3_2d_dambreak/trixiparticles_exp_surge_front.csv"),
+        }
+    }
+
+    /// Path relative to `solver/validation/data/`.
     pub fn relative_path(self) -> &'static str {
         match self {
             SurgeFrontSource::MartinMoyceA1125 => {
@@ -100,7 +116,7 @@ impl SurgeFrontSource {
             SurgeFrontSource::DualSphysicsKoshizukaOka => {
                 // L = 1 m: T* = t sqrt(2 g / L), Z = x / L
                 (
-                    dimensionless_time(c0, 1.0, G_STANDARD),
+                    dimensionless_time(c0, 1.0, G_DUALSPHYSICS_TABLE),
                     dimensionless_front(c1, 1.0),
                 )
             }
@@ -148,7 +164,22 @@ pub fn load_surge_front(
         .collect())
 }
 
-/// Load `source` from a `tests/data` directory.
+/// Load `source` from its embedded copy, converted to `(T*, Z)`.
+pub fn load_surge_front_embedded(source: SurgeFrontSource) -> Result<Vec<(f64, f64)>, ReadError> {
+    let name = format!("pumpsph-validation data/{}", source.relative_path());
+    Ok(parse_two_columns(&String::from_utf8_lossy(source.embedded()), &name)?.into_iter().map(|r| source.convert_row(r)).collect())
+}
+
+/// Load `source` from a data directory laid out as this crate's `data/`, or from the embedded
+/// copy when `data_dir` is `None`.
+pub fn load_surge_front_from(data_dir: Option<&Path>, source: SurgeFrontSource) -> Result<Vec<(f64, f64)>, ReadError> {
+    match data_dir {
+        Some(d) => load_surge_front_from_dir(d, source),
+        None => load_surge_front_embedded(source),
+    }
+}
+
+/// Load `source` from a data directory laid out as this crate's `data/`.
 pub fn load_surge_front_from_dir(
     data_dir: impl AsRef<Path>,
     source: SurgeFrontSource,
@@ -160,14 +191,13 @@ pub fn load_surge_front_from_dir(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::analytic::error_measures::interp_series;
-
-    fn data_dir() -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
-    }
+    use crate::reference::error_measures::interp_series;
 
     fn load(s: SurgeFrontSource) -> Vec<(f64, f64)> {
-        load_surge_front_from_dir(data_dir(), s).unwrap_or_else(|e| panic!("{e}"))
+        let embedded = load_surge_front_embedded(s).unwrap_or_else(|e| panic!("{e}"));
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+        assert_eq!(embedded, load_surge_front_from_dir(dir, s).unwrap_or_else(|e| panic!("{e}")), "embedded copy of {s:?}");
+        embedded
     }
 
     #[test]

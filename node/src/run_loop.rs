@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use pumpsph_solver::scene::Scene;
+use pumpsph_scene::Scene;
 
 use crate::config::{NodeConfig, RunMode};
 use crate::error::{NodeError, Result};
@@ -158,7 +158,7 @@ pub fn metadata(p: &Prepared, config_text: &str) -> BTreeMap<String, String> {
     m.insert("scene_toml".into(), p.scene_text.clone());
     m.insert("node_config_toml".into(), config_text.to_string());
     // The solver is a workspace member and shares the workspace version.
-    m.insert("solver_version".into(), format!("pumpsph-solver {}", env!("CARGO_PKG_VERSION")));
+    m.insert("solver_version".into(), format!("pumpsph-core {}", env!("CARGO_PKG_VERSION")));
     m.insert("node_version".into(), format!("pumpsph {}", env!("CARGO_PKG_VERSION")));
     m.insert("mode".into(), format!("{:?}", p.config.run.mode).to_lowercase());
     m.insert("topics_namespace".into(), p.config.topics.namespace.clone());
@@ -276,7 +276,7 @@ pub async fn run(
                 continue;
             }
         };
-        let Some(ev) = ev else { break StopReason::Failed(pumpsph_solver::SolverError::InvalidArgument("plant thread ended without a report".into())) };
+        let Some(ev) = ev else { break StopReason::Failed(pumpsph_core::SolverError::InvalidArgument("plant thread ended without a report".into())) };
         match ev {
             PlantEvent::Started { fluid: f, boundary } => {
                 fluid = f;

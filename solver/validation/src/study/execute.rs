@@ -7,8 +7,9 @@ use std::time::Instant;
 use super::cases::Evaluator;
 use super::resume::{fingerprint, missing_is_ok, resume_dir, Counters, Enc, RunResume};
 use super::spec::{apply_overrides, ClassifySpec, StudySpec};
-use crate::error::{Result, SolverError};
-use crate::scene::{build, DynSimulation, Scene};
+use pumpsph_core::error::{Result, SolverError};
+use pumpsph_core::DynSimulation;
+use pumpsph_scene::{build, Scene};
 
 /// How a run ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -182,7 +183,7 @@ pub fn run_variant_resumable(
     tick: &mut dyn FnMut(Tick),
 ) -> Result<RunRecord> {
     let end = spec.study.end_time.unwrap_or(scene.run.end_time);
-    let mut eval = Evaluator::new(&spec.case, scene);
+    let mut eval = Evaluator::new(&spec.case, scene)?;
     if let Some(missing) = eval.missing_inputs(scene, end) {
         return Err(SolverError::InvalidArgument(format!("study case: {missing}")));
     }
@@ -342,7 +343,7 @@ pub fn run_study(path: &Path, out: &Path, opts: StudyOptions, mut progress: impl
     }
     // Relative paths in the scene (meshes) are the scene file's, as for the runs.
     let scene_dir = scene_path.parent().unwrap_or(Path::new("."));
-    let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), scene_dir)?).primary;
+    let primary = Evaluator::new(&spec.case, &Scene::from_toml(&text, &scene_path.display().to_string(), scene_dir)?)?.primary;
     super::charts::write_all(out, &spec, &records, primary)?;
     if !records.iter().any(|r| matches!(r.outcome, Outcome::Stopped { .. })) {
         missing_is_ok(std::fs::remove_dir_all(&dir), &dir)?;
@@ -395,7 +396,7 @@ fn prepared_variants(spec: &StudySpec, scene_path: &Path, base: &toml::Table, di
             apply_overrides(&mut table, &set, &file)?;
             let scene = Scene::from_table(&table, &file, scene_path.parent().unwrap_or(Path::new(".")))?;
             let end = spec.study.end_time.unwrap_or(scene.run.end_time);
-            if let Some(missing) = Evaluator::new(&spec.case, &scene).missing_inputs(&scene, end).filter(|_| check_case) {
+            if let Some(missing) = Evaluator::new(&spec.case, &scene)?.missing_inputs(&scene, end).filter(|_| check_case) {
                 return Err(SolverError::InvalidArgument(format!("study `{}`, scene {file}: {missing}", spec.study.name)));
             }
             let resume = RunResume::new(dir, i + 1, fingerprint(spec, &table) ^ build_id, spec.study.checkpoint_wall_s, restore);
@@ -447,7 +448,7 @@ pub fn peek_study(path: &Path, out: &Path) -> Result<(PathBuf, Vec<RunRecord>)> 
         let Some((saved, same)) = resume.peek_state(false)? else { continue };
         let mut sim = build(&scene)?;
         sim.read_checkpoint(&saved.checkpoint, &resume.state)?;
-        let mut eval = Evaluator::new(&spec.case, &scene);
+        let mut eval = Evaluator::new(&spec.case, &scene)?;
         eval.load_state(&mut resume.decoder(&saved.eval))?;
         let c = saved.counters;
         let so_far = match classify(sim.as_ref(), &eval, &spec.classify, c.max_compression) {
@@ -472,7 +473,7 @@ pub fn peek_study(path: &Path, out: &Path) -> Result<(PathBuf, Vec<RunRecord>)> 
 /// A fingerprint of the running executable, so that a study is resumed only by the build that
 /// saved its state (another build need not continue it bit for bit). 0 if it cannot be read.
 fn build_id() -> u64 {
-    std::env::current_exe().and_then(std::fs::read).map_or(0, |b| crate::io::checkpoint::fnv1a(&b))
+    std::env::current_exe().and_then(std::fs::read).map_or(0, |b| pumpsph_core::io::checkpoint::fnv1a(&b))
 }
 
 /// The study's tables over the runs so far: `<name>.csv`, `.md` and, when a run kept a time
@@ -601,7 +602,7 @@ mod tests {
     /// A study file for two coarse 2D dam-break runs of `end_time` s with `max_wall_s`.
     fn dambreak_study(dir: &Path, name: &str, end_time: f64, max_wall_s: f64) -> PathBuf {
         std::fs::create_dir_all(dir).expect("a temporary directory");
-        let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/dambreak_2d.toml");
+        let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs/validation/dambreak_2d.toml");
         let coarse = r#"set = { "numerics.dp" = 0.01143, "domain.lattice_origin" = [0.005715, 0.005715, 0.0] }"#;
         let study = format!(
             "[study]\nname = \"{name}\"\nscene = '{}'\ndescription = \"two short runs\"\nend_time = {end_time:?}\n\
@@ -812,9 +813,9 @@ mod tests {
         std::fs::create_dir_all(&studies).expect("a temporary directory");
         // The mesh tests' unit cube as ASCII STL, placed by the part as a 4 cm cube outside
         // the tank.
-        let stl = crate::geometry::mesh::tests::ascii_stl(&crate::geometry::mesh::tests::cube());
+        let stl = pumpsph_geometry::mesh::TriMesh::cuboid([0.0; 3], [1.0; 3]).to_ascii_stl("cube");
         std::fs::write(scenes.join("cube.stl"), stl).expect("the mesh");
-        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation/still_water_3d.toml");
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs/validation/still_water_3d.toml");
         let text = std::fs::read_to_string(&base).expect("the base scene").replacen(
             "[[fluid]]",
             "[[bodies]]\nname = \"cube\"\nmotion = \"fixed\"\nparts = [{ kind = \"mesh\", path = \"cube.stl\", scale = 0.04, translate = [0.24, 0.24, 0.0] }]\n\n[[fluid]]",
@@ -840,7 +841,7 @@ mod tests {
     fn a_study_whose_case_cannot_score_its_scene_fails_before_any_run() {
         let dir = std::env::temp_dir().join(format!("pumpsph-check-study-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("a temporary directory");
-        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch_configs/validation");
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_configs/validation");
         let wet = configs.join("wet_dambreak_2d.toml");
         let dry = configs.join("dambreak_2d.toml");
         // (scene, case, what the error must name): a window past the study's end, a pump case
