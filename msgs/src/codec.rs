@@ -1,7 +1,14 @@
 //! CDR encoding and decoding of whole ROS 2 payloads (encapsulation header plus body).
+//!
+//! The CDR body is written and read by the `cdr-encoding` crate (the codec ros2-client uses)
+//! through serde; this module adds the 4-byte encapsulation header, both byte orders on
+//! decode, the trailing-padding rule and, through [`Guarded`], the checks that make
+//! decoding safe on untrusted payloads.
 
-use crate::cdr_de::CdrDeserializer;
-use crate::cdr_ser::{CdrSerializer, HEADER_LEN};
+use byteorder::{BigEndian, ByteOrder, LittleEndian};
+use cdr_encoding::CdrDeserializer;
+
+use crate::cdr_guard::Guarded;
 use crate::error::MsgsError;
 use crate::std_msgs::Float64;
 use crate::RosMessage;
@@ -12,6 +19,8 @@ pub const CDR_BE: [u8; 2] = [0x00, 0x00];
 pub const CDR_LE: [u8; 2] = [0x00, 0x01];
 /// Trailing bytes tolerated after a message: RTPS pads serialized payloads to a multiple of 4.
 pub const MAX_TRAILING_PADDING: usize = 3;
+/// Length of the encapsulation header: identifier (2 bytes) and options (2 bytes, zero).
+const HEADER_LEN: usize = 4;
 
 /// Encodes `msg` as a ROS 2 payload: `00 01 00 00` (CDR little endian), then the CDR body
 /// with alignment counted from the end of that header and all padding bytes zero.
@@ -28,11 +37,19 @@ pub fn encode<T: RosMessage>(msg: &T) -> Vec<u8> {
 ///
 /// # Errors
 /// [`MsgsError::Custom`] from the message's `Serialize` impl, or
-/// [`MsgsError::LengthOverflow`] for a string or sequence longer than `u32::MAX`.
+/// [`MsgsError::LengthOverflow`] for a body longer than `u32::MAX` bytes (the only way a
+/// string or sequence can outgrow its u32 length prefix, which `cdr-encoding` would
+/// truncate).
 pub fn try_encode<T: RosMessage>(msg: &T) -> Result<Vec<u8>, MsgsError> {
-    let mut ser = CdrSerializer::new();
-    msg.serialize(&mut ser)?;
-    Ok(ser.into_bytes())
+    let mut out = Vec::with_capacity(HEADER_LEN + std::mem::size_of::<T>() * 2);
+    out.extend_from_slice(&[CDR_LE[0], CDR_LE[1], 0, 0]);
+    // The serializer counts alignment from its own first byte, i.e. after the header.
+    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut out, msg)?;
+    let body = out.len() - HEADER_LEN;
+    if u32::try_from(body).is_err() {
+        return Err(MsgsError::LengthOverflow { len: body });
+    }
+    Ok(out)
 }
 
 /// Decodes a ROS 2 payload (encapsulation header plus CDR body) of either byte order.
@@ -49,15 +66,19 @@ pub fn decode<T: RosMessage>(payload: &[u8]) -> Result<T, MsgsError> {
         [a, b, _, _, body @ ..] => ([*a, *b], body),
         _ => return Err(MsgsError::MissingHeader { len: payload.len() }),
     };
-    let big_endian = match id {
-        CDR_BE => true,
-        CDR_LE => false,
-        _ => return Err(MsgsError::UnsupportedEncapsulation { id }),
-    };
     debug_assert_eq!(payload.len() - body.len(), HEADER_LEN);
-    let mut de = CdrDeserializer::new(body, big_endian);
-    let msg = T::deserialize(&mut de)?;
-    match de.remaining() {
+    match id {
+        CDR_BE => decode_body::<T, BigEndian>(body),
+        CDR_LE => decode_body::<T, LittleEndian>(body),
+        _ => Err(MsgsError::UnsupportedEncapsulation { id }),
+    }
+}
+
+/// Decodes a CDR body in byte order `BO`, alignment counted from its first byte.
+fn decode_body<T: RosMessage, BO: ByteOrder>(body: &[u8]) -> Result<T, MsgsError> {
+    let mut de = CdrDeserializer::<BO>::new(body);
+    let msg = T::deserialize(Guarded::new(&mut de, body))?;
+    match body.len().saturating_sub(de.bytes_consumed()) {
         n if n <= MAX_TRAILING_PADDING => Ok(msg),
         count => Err(MsgsError::TrailingBytes { count }),
     }

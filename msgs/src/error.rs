@@ -96,6 +96,17 @@ pub enum MsgsError {
     Custom(String),
 }
 
+impl From<cdr_encoding::Error> for MsgsError {
+    /// Errors of `cdr-encoding` that the checks in front of it leave: a `Serialize` or
+    /// `Deserialize` impl's own message comes back as it was, anything else as its text.
+    fn from(e: cdr_encoding::Error) -> Self {
+        match e {
+            cdr_encoding::Error::Message(m) => MsgsError::Custom(m),
+            other => MsgsError::Custom(format!("cdr-encoding: {other}")),
+        }
+    }
+}
+
 impl serde::de::Error for MsgsError {
     fn custom<T: Display>(msg: T) -> Self {
         MsgsError::Custom(msg.to_string())

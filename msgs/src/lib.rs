@@ -8,13 +8,14 @@
 //!   `msgs/ros/pumpsph_msgs`; the standard ones are copies in `msgs/ros/std_defs`) and are
 //!   embedded with `include_str!`: [`RosMessage::DEFINITION`], [`RosMessage::schema_text`]
 //!   (the MCAP `ros2msg` schema with dependencies).
-//! - A CDR codec ([`encode`], [`decode`]) producing and accepting what ROS 2 puts on the
-//!   wire and in MCAP (4-byte encapsulation header included), safe on hostile input, and the
-//!   node's speed command decoder [`decode_speed_command`].
+//! - CDR encoding and decoding ([`encode`], [`decode`]) producing and accepting what ROS 2
+//!   puts on the wire and in MCAP (4-byte encapsulation header included), through the
+//!   `cdr-encoding` crate (the codec ros2-client uses) with checks in front of its decoder
+//!   that make it safe on hostile input, and the node's speed command decoder
+//!   [`decode_speed_command`].
 
 pub mod builtin_interfaces;
-mod cdr_de;
-mod cdr_ser;
+mod cdr_guard;
 mod codec;
 mod definitions;
 pub mod diagnostic_msgs;
