@@ -75,11 +75,14 @@ impl<'a, 'de, BO: ByteOrder> Guarded<'a, 'de, BO> {
     /// it. Returns the prefix's offset and the length.
     fn peek_len(&self, what: &'static str) -> Result<(usize, usize), MsgsError> {
         let offset = self.need(4, 4)?;
-        let prefix = self.body.get(offset..offset + 4).ok_or(MsgsError::Truncated {
-            needed: 4,
-            offset,
-            available: 0,
-        })?;
+        let prefix = self
+            .body
+            .get(offset..offset + 4)
+            .ok_or(MsgsError::Truncated {
+                needed: 4,
+                offset,
+                available: 0,
+            })?;
         let len = BO::read_u32(prefix);
         let remaining = self.body.len().saturating_sub(offset + 4);
         match usize::try_from(len) {
@@ -167,15 +170,15 @@ impl<'de, BO: ByteOrder> de::Deserializer<'de> for Guarded<'_, 'de, BO> {
 
     fn deserialize_char<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, MsgsError> {
         let offset = self.need(4, 4)?;
-        let value = self
-            .body
-            .get(offset..offset + 4)
-            .map(BO::read_u32)
-            .ok_or(MsgsError::Truncated {
-                needed: 4,
-                offset,
-                available: 0,
-            })?;
+        let value =
+            self.body
+                .get(offset..offset + 4)
+                .map(BO::read_u32)
+                .ok_or(MsgsError::Truncated {
+                    needed: 4,
+                    offset,
+                    available: 0,
+                })?;
         if char::from_u32(value).is_none() {
             return Err(MsgsError::InvalidChar { value, offset });
         }
@@ -199,7 +202,9 @@ impl<'de, BO: ByteOrder> de::Deserializer<'de> for Guarded<'_, 'de, BO> {
 
     fn deserialize_byte_buf<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, MsgsError> {
         self.peek_len("bytes")?;
-        self.de.deserialize_byte_buf(visitor).map_err(MsgsError::from)
+        self.de
+            .deserialize_byte_buf(visitor)
+            .map_err(MsgsError::from)
     }
 
     fn deserialize_option<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, MsgsError> {

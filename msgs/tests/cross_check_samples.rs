@@ -53,7 +53,9 @@ fn check_peer_dir(dir: &Path, sources: &[&str]) -> Vec<(String, usize)> {
             let expected = $value;
             for (source, count) in &mut counts {
                 let path = dir.join(format!("{}.{source}.cdr", $name));
-                let Ok(bytes) = std::fs::read(&path) else { continue };
+                let Ok(bytes) = std::fs::read(&path) else {
+                    continue;
+                };
                 let got = decode_as(&expected, &bytes)
                     .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
                 assert_eq!(got, expected, "{}", path.display());
@@ -80,7 +82,11 @@ fn committed_peer_encodings_decode_to_the_samples() {
     // 13 types; rclpy lacks our own two (FlowRate, PumpState).
     assert_eq!(
         counts,
-        [("le".to_string(), 13), ("be".to_string(), 13), ("rclpy".to_string(), 11)],
+        [
+            ("le".to_string(), 13),
+            ("be".to_string(), 13),
+            ("rclpy".to_string(), 11)
+        ],
         "missing sample files in {}",
         dir.display()
     );
@@ -88,7 +94,12 @@ fn committed_peer_encodings_decode_to_the_samples() {
         ($name:expr, $value:expr) => {{
             let path = dir.join(format!("{}.le.cdr", $name));
             let peer = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            assert_eq!(encode(&$value), peer, "our encoding of {} differs from rosbags'", $name);
+            assert_eq!(
+                encode(&$value),
+                peer,
+                "our encoding of {} differs from rosbags'",
+                $name
+            );
         }};
     }
     for_each_sample!(same_bytes);
