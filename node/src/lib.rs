@@ -4,9 +4,10 @@
 //! ROS 2 (DDS, ros2-client) and/or Zenoh, with a simulated `/clock`, MCAP recording, replay
 //! and inspection. See `node/README.md` for topics, config reference and behaviour on faults.
 //!
-//! Data path (one direction): transport -> [`plant::PlantInput`] (bounded channel) -> plant
-//! thread (solver steps, measurements) -> [`plant::PlantEvent`] (bounded channel) -> the run
-//! loop ([`run`]) -> publishers and the recorder thread.
+//! Data path (one direction): transport (decodes the command) -> [`plant::PlantInput`] (typed,
+//! bounded channel) -> plant thread (solver steps, measurements) -> [`plant::PlantEvent`]
+//! (typed samples, bounded channel) -> the run loop ([`run`]), which encodes each message once
+//! -> the same CDR bytes to the publishers and the recorder thread.
 
 pub mod cli;
 pub mod command;

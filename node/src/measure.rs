@@ -14,7 +14,7 @@ use pumpsph_msgs::pumpsph_msgs::{FlowRate, PumpState};
 use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
 use pumpsph_msgs::std_msgs::{Float64, Header};
-use pumpsph_msgs::encode;
+use pumpsph_msgs::{encode, RosMessage};
 use pumpsph_solver::measure::pump::{EulerGeometry, PumpReading};
 use pumpsph_solver::measure::{Section, SectionValue};
 use pumpsph_solver::scene::ProbeSpec;
@@ -22,6 +22,55 @@ use pumpsph_solver::scene::ProbeSpec;
 use crate::topics::TopicKind;
 
 pub use pumpsph_solver::measure::pump::G_HEAD;
+
+/// One outgoing message of a sample, typed: the plant produces these, and the run loop
+/// encodes each once ([`SampleMessage::encode`]) for every transport and the recorder.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SampleMessage {
+    /// `rosgraph_msgs/msg/Clock`.
+    Clock(Clock),
+    /// `sensor_msgs/msg/FluidPressure` (flanges, probes).
+    FluidPressure(FluidPressure),
+    /// `pumpsph_msgs/msg/FlowRate`.
+    FlowRate(FlowRate),
+    /// `geometry_msgs/msg/WrenchStamped` (shaft load).
+    WrenchStamped(WrenchStamped),
+    /// `std_msgs/msg/Float64` (shaft speed).
+    Float64(Float64),
+    /// `pumpsph_msgs/msg/PumpState`.
+    PumpState(PumpState),
+    /// `diagnostic_msgs/msg/DiagnosticArray`.
+    DiagnosticArray(DiagnosticArray),
+}
+
+impl SampleMessage {
+    /// The ROS 2 type name (`pkg/msg/Type`), as in [`crate::topics::Topic::ty`].
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Self::Clock(_) => Clock::TYPE_NAME,
+            Self::FluidPressure(_) => FluidPressure::TYPE_NAME,
+            Self::FlowRate(_) => FlowRate::TYPE_NAME,
+            Self::WrenchStamped(_) => WrenchStamped::TYPE_NAME,
+            Self::Float64(_) => Float64::TYPE_NAME,
+            Self::PumpState(_) => PumpState::TYPE_NAME,
+            Self::DiagnosticArray(_) => DiagnosticArray::TYPE_NAME,
+        }
+    }
+
+    /// The CDR payload (little endian, 4-byte encapsulation header included): what is
+    /// published on Zenoh and DDS and recorded.
+    pub fn encode(&self) -> Vec<u8> {
+        match self {
+            Self::Clock(m) => encode(m),
+            Self::FluidPressure(m) => encode(m),
+            Self::FlowRate(m) => encode(m),
+            Self::WrenchStamped(m) => encode(m),
+            Self::Float64(m) => encode(m),
+            Self::PumpState(m) => encode(m),
+            Self::DiagnosticArray(m) => encode(m),
+        }
+    }
+}
 
 /// Static facts about the plant that the measurement needs.
 #[derive(Clone, Debug)]
@@ -169,29 +218,30 @@ impl PlantGeometry {
         }
     }
 
-    /// The messages of one sample (CDR payloads), in a fixed order.
-    pub fn messages(&self, r: &Readings, perf: &Performance, diagnostics: Option<DiagnosticArray>) -> Vec<(TopicKind, Vec<u8>)> {
+    /// The messages of one sample, typed, in a fixed order (the publish order).
+    pub fn messages(&self, r: &Readings, perf: &Performance, diagnostics: Option<DiagnosticArray>) -> Vec<(TopicKind, SampleMessage)> {
+        use SampleMessage as M;
         let stamp = Time::from_secs_f64(r.time);
         let header = |frame: &str| Header { stamp, frame_id: frame.to_string() };
         let shaft = self.shaft.clone().unwrap_or_default();
-        let mut out = vec![(TopicKind::Clock, encode(&Clock { clock: stamp }))];
+        let mut out = vec![(TopicKind::Clock, M::Clock(Clock { clock: stamp }))];
         if let Some(s) = &self.suction {
-            out.push((TopicKind::SuctionPressure, encode(&FluidPressure { header: header(&s.name), fluid_pressure: perf.p_suction, variance: 0.0 })));
-            out.push((TopicKind::SuctionFlow, encode(&FlowRate { header: header(&s.name), flow_rate: perf.q_suction })));
+            out.push((TopicKind::SuctionPressure, M::FluidPressure(FluidPressure { header: header(&s.name), fluid_pressure: perf.p_suction, variance: 0.0 })));
+            out.push((TopicKind::SuctionFlow, M::FlowRate(FlowRate { header: header(&s.name), flow_rate: perf.q_suction })));
         }
         if let Some(d) = &self.discharge {
-            out.push((TopicKind::DischargePressure, encode(&FluidPressure { header: header(&d.name), fluid_pressure: perf.p_discharge, variance: 0.0 })));
-            out.push((TopicKind::DischargeFlow, encode(&FlowRate { header: header(&d.name), flow_rate: perf.q_discharge })));
+            out.push((TopicKind::DischargePressure, M::FluidPressure(FluidPressure { header: header(&d.name), fluid_pressure: perf.p_discharge, variance: 0.0 })));
+            out.push((TopicKind::DischargeFlow, M::FlowRate(FlowRate { header: header(&d.name), flow_rate: perf.q_discharge })));
         }
         if self.shaft.is_some() {
             let [e1, e2, e3] = shaft_frame(r.axis);
             let proj = |v: [f64; 3]| Vector3 { x: dot(v, e1) * self.depth, y: dot(v, e2) * self.depth, z: dot(v, e3) * self.depth };
-            out.push((TopicKind::ShaftWrench, encode(&WrenchStamped { header: header(&shaft), wrench: Wrench { force: proj(r.force), torque: proj(r.torque) } })));
-            out.push((TopicKind::ShaftSpeed, encode(&Float64 { data: r.rpm })));
+            out.push((TopicKind::ShaftWrench, M::WrenchStamped(WrenchStamped { header: header(&shaft), wrench: Wrench { force: proj(r.force), torque: proj(r.torque) } })));
+            out.push((TopicKind::ShaftSpeed, M::Float64(Float64 { data: r.rpm })));
         }
         for (i, (spec, p)) in self.probes.iter().zip(&r.probes).enumerate() {
             let kind = TopicKind::ProbePressure(u16::try_from(i).unwrap_or(u16::MAX));
-            out.push((kind, encode(&FluidPressure { header: header(&spec.name), fluid_pressure: p - self.gauge_reference, variance: 0.0 })));
+            out.push((kind, M::FluidPressure(FluidPressure { header: header(&spec.name), fluid_pressure: p - self.gauge_reference, variance: 0.0 })));
         }
         let state = PumpState {
             header: header(&shaft),
@@ -213,9 +263,9 @@ impl PlantGeometry {
             health: r.health.0,
             health_message: r.health.1.clone(),
         };
-        out.push((TopicKind::State, encode(&state)));
+        out.push((TopicKind::State, M::PumpState(state)));
         if let Some(d) = diagnostics {
-            out.push((TopicKind::Diagnostics, encode(&d)));
+            out.push((TopicKind::Diagnostics, M::DiagnosticArray(d)));
         }
         out
     }
@@ -292,9 +342,22 @@ mod tests {
         let g = PlantGeometry { gauge_reference: 500.0, ..g };
         let msgs = g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, None);
         let (_, tap) = msgs.iter().find(|(k, _)| *k == TopicKind::ProbePressure(0)).expect("probe message");
-        let tap: FluidPressure = pumpsph_msgs::decode(tap).expect("decode");
+        let SampleMessage::FluidPressure(tap) = tap else { panic!("probe message {tap:?}") };
         assert_eq!((tap.fluid_pressure, tap.header.frame_id.as_str()), (1000.0, "tap"));
         assert!(!g.messages(&r, &p, None).iter().any(|(k, _)| matches!(k, TopicKind::ProbePressure(_))));
+        // Every message goes to a topic of its own type, and encodes to what decodes back.
+        let names = [String::from("tap")];
+        let topics = crate::topics::topics("/pump", g.suction.is_some(), g.discharge.is_some(), g.shaft.is_some(), &names);
+        let diag = diagnostics(r.time, "pumpsph", &[(DiagnosticStatus::WARN, "m".into(), Vec::new())]);
+        for (kind, m) in g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, Some(diag)) {
+            let topic = topics.iter().find(|t| t.kind == kind).unwrap_or_else(|| panic!("no topic for {kind:?}"));
+            assert_eq!(m.type_name(), topic.ty.full_name, "{kind:?}");
+            if let SampleMessage::PumpState(_) = &m {
+                // Bytes, not values: the sample's efficiency and Euler power are NaN.
+                let back = pumpsph_msgs::decode::<PumpState>(&m.encode()).map(|st| SampleMessage::PumpState(st).encode());
+                assert_eq!(back, Ok(m.encode()));
+            }
+        }
         let r0 = Readings { rpm: 0.0, ..r };
         assert!(g.performance(&r0).efficiency.is_nan());
     }

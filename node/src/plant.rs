@@ -2,9 +2,11 @@
 //!
 //! Data path (one direction): [`PlantInput`] on a bounded std channel -> applied between
 //! solver steps -> step -> measurements -> [`PlantEvent`] on a bounded tokio channel (the
-//! thread blocks when consumers lag: no sample is ever dropped). Commands are decoded and
-//! validated here, stamped with the simulated time at which they take effect, so that the
-//! recording of a lockstep run depends only on the command sequence.
+//! thread blocks when consumers lag: no sample is ever dropped). Commands arrive typed (the
+//! transport decoded them, or says why it could not); they are validated here and stamped
+//! with the simulated time at which they take effect, so that the recording of a lockstep run
+//! depends only on the command sequence. Samples leave typed ([`SampleMessage`]); the run loop
+//! encodes them once for every consumer.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
@@ -13,13 +15,14 @@ use std::time::{Duration, Instant};
 
 use pumpsph_msgs::diagnostic_msgs::DiagnosticStatus;
 use pumpsph_msgs::pumpsph_msgs::PumpState;
+use pumpsph_msgs::std_msgs::Float64;
 use pumpsph_solver::scene::{AnySimulation, Scene};
 use pumpsph_solver::SolverError;
 
 use crate::command::{Accepted, Governor, GovernorEvent, Rejection};
 use crate::config::{NodeConfig, RunMode, WatchdogAction};
 use crate::error::NodeError;
-use crate::measure::{diagnostics, Performance, PlantGeometry, Readings};
+use crate::measure::{diagnostics, Performance, PlantGeometry, Readings, SampleMessage};
 use crate::topics::TopicKind;
 
 /// Capacity of the command channel into the plant.
@@ -48,16 +51,50 @@ impl std::fmt::Display for Via {
     }
 }
 
+/// A payload on the speed command topic that is not a `std_msgs/Float64`, as reported by the
+/// transport that received it. The plant rejects it with this reason (logged, published on
+/// the diagnostics topic); it is not recorded.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{reason}")]
+pub struct MalformedCommand {
+    /// Why it could not be decoded.
+    pub reason: String,
+    /// The payload's length in bytes, where the transport saw the bytes (ros2-client
+    /// reports a decoding failure without them).
+    pub payload_len: Option<usize>,
+}
+
+/// A speed command as a transport received it: the decoded `std_msgs/Float64` (rpm, not
+/// validated yet: NaN, infinities and absurd values come as sent), or why the payload could
+/// not be decoded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedCommand {
+    /// Where it came from.
+    pub via: Via,
+    /// The message, or the decoding failure.
+    pub message: Result<Float64, MalformedCommand>,
+}
+
+impl SpeedCommand {
+    /// A command with the value `rpm`.
+    pub fn rpm(rpm: f64, via: Via) -> Self {
+        Self { via, message: Ok(Float64 { data: rpm }) }
+    }
+
+    /// Decodes a CDR payload (4-byte encapsulation header, either byte order) received on
+    /// `via`. Never fails: a bad payload becomes a [`MalformedCommand`].
+    pub fn decode(payload: &[u8], via: Via) -> Self {
+        let message = pumpsph_msgs::decode::<Float64>(payload)
+            .map_err(|e| MalformedCommand { reason: e.to_string(), payload_len: Some(payload.len()) });
+        Self { via, message }
+    }
+}
+
 /// Input to the plant.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum PlantInput {
-    /// A speed command payload (CDR `std_msgs/Float64`, rpm), not yet decoded.
-    SpeedCommand {
-        /// The raw payload, as received.
-        payload: Vec<u8>,
-        /// Where it came from.
-        via: Via,
-    },
+    /// A speed command (rpm).
+    SpeedCommand(SpeedCommand),
 }
 
 /// The verdict on a received command.
@@ -107,10 +144,8 @@ pub enum PlantEvent {
     Command {
         /// Simulated time at which it takes effect.
         time: f64,
-        /// The raw payload.
-        payload: Vec<u8>,
-        /// Transport.
-        via: Via,
+        /// The command as received.
+        command: SpeedCommand,
         /// Verdict.
         outcome: CommandOutcome,
     },
@@ -118,8 +153,8 @@ pub enum PlantEvent {
     Sample {
         /// Simulated time (s).
         time: f64,
-        /// Payloads, in publish order.
-        messages: Vec<(TopicKind, Vec<u8>)>,
+        /// Messages, typed, in publish order.
+        messages: Vec<(TopicKind, SampleMessage)>,
         /// For the progress line.
         summary: Summary,
     },
@@ -273,29 +308,33 @@ impl Plant {
         self.pending.push((DiagnosticStatus::WARN, msg, values));
     }
 
-    /// Decode, validate and apply one command at the current simulated time. Returns
-    /// whether it was a well-formed speed value (the controller's answer in lockstep).
+    /// Validate and apply one command at the current simulated time. Returns whether it was
+    /// a well-formed speed value (the controller's answer in lockstep).
     fn handle(&mut self, input: PlantInput) -> Result<bool, Disconnected> {
-        let PlantInput::SpeedCommand { payload, via } = input;
+        let PlantInput::SpeedCommand(command) = input;
+        let via = command.via;
         let time = self.sim.time();
-        let outcome = match pumpsph_msgs::decode_speed_command(&payload) {
-            Err(e) => Err(Rejection::Malformed(e.to_string())),
+        let outcome = match &command.message {
+            Err(e) => Err(Rejection::Malformed(e.reason.clone())),
             Ok(_) if self.shaft.is_none() => Err(Rejection::NoShaft),
-            Ok(rpm) => self.governor.command(rpm, time),
+            Ok(m) => self.governor.command(m.data, time),
         };
-        let well_formed = !matches!(outcome, Err(Rejection::Malformed(_)));
+        let well_formed = command.message.is_ok();
         match &outcome {
-            Err(r) => self.degrade(
-                format!("speed command rejected ({via}, t = {time:.4} s): {r}"),
-                vec![("transport".into(), via.to_string()), ("payload_len".into(), payload.len().to_string())],
-            ),
+            Err(r) => {
+                let mut values = vec![("transport".to_string(), via.to_string())];
+                if let Err(MalformedCommand { payload_len: Some(n), .. }) = &command.message {
+                    values.push(("payload_len".into(), n.to_string()));
+                }
+                self.degrade(format!("speed command rejected ({via}, t = {time:.4} s): {r}"), values);
+            }
             Ok(a) if a.clamped() => self.degrade(
                 format!("speed command {} rpm clamped to {} rpm ({via})", a.requested, a.target),
                 vec![("requested_rpm".into(), a.requested.to_string()), ("target_rpm".into(), a.target.to_string())],
             ),
             Ok(a) => tracing::debug!("speed command {} rpm accepted ({via})", a.target),
         }
-        self.send(PlantEvent::Command { time, payload, via, outcome })?;
+        self.send(PlantEvent::Command { time, command, outcome })?;
         Ok(well_formed)
     }
 

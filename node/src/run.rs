@@ -15,7 +15,7 @@ use pumpsph_solver::scene::Scene;
 
 use crate::config::{NodeConfig, RunMode};
 use crate::error::{NodeError, Result};
-use crate::plant::{self, PlantEvent, PlantSpec, StopReason, Summary};
+use crate::plant::{self, PlantEvent, PlantSpec, SpeedCommand, StopReason, Summary};
 use crate::recorder::{self, RecordItem, Recorder, RecorderOptions, RecordingReport};
 use crate::topics::{self, Direction, Topic, TopicKind};
 use crate::transport::{CommandSink, Ros2Transport, ZenohTransport};
@@ -180,9 +180,14 @@ pub struct LocalControl {
 }
 
 impl LocalControl {
-    /// Send a speed command payload as if it came from a transport.
-    pub fn command_payload(&self, payload: Vec<u8>) {
-        self.sink.send(payload, plant::Via::Local);
+    /// Send a speed command payload (CDR `std_msgs/Float64`) as if it came from a transport:
+    /// decoded here, a bad payload reaches the plant as a malformed command.
+    pub fn command_payload(&self, payload: impl AsRef<[u8]>) {
+        self.sink.send(SpeedCommand::decode(payload.as_ref(), plant::Via::Local));
+    }
+    /// Send a speed command (rpm).
+    pub fn command_rpm(&self, rpm: f64) {
+        self.sink.send(SpeedCommand::rpm(rpm, plant::Via::Local));
     }
     /// Ask the plant to stop.
     pub fn stop(&self) {
@@ -282,22 +287,27 @@ pub async fn run(
                 fluid = f;
                 tracing::info!("plant ready: {f} fluid + {boundary} boundary particles, end time {end_time} s, mode {:?}", cfg.run.mode);
             }
-            PlantEvent::Command { time, payload, via, outcome } => {
+            PlantEvent::Command { time, command, outcome } => {
                 match &outcome {
                     Ok(_) => commands.0 += 1,
                     Err(_) => commands.1 += 1,
                 }
-                // Only decodable payloads are recorded on the command channel (its schema
-                // is std_msgs/Float64); the rejection itself is in the diagnostics topic.
-                if pumpsph_msgs::decode_speed_command(&payload).is_ok() {
+                // Only decoded commands are recorded on the command channel (its schema is
+                // std_msgs/Float64), in the canonical encoding (little endian, no padding);
+                // the rejection of a malformed one is in the diagnostics topic.
+                if let Ok(m) = &command.message {
+                    let payload = pumpsph_msgs::encode(m);
                     record(RecordItem::Message { topic: command_topic.clone(), time_ns: recorder::to_ns(time), payload }).await;
                 }
-                tracing::debug!("command via {via} at t = {time}: {outcome:?}");
+                tracing::debug!("command via {} at t = {time}: {outcome:?}", command.via);
             }
             PlantEvent::Sample { time, messages, summary } => {
                 samples += 1;
-                for (kind, payload) in messages {
+                for (kind, message) in messages {
                     let Some(topic) = names.get(&kind) else { continue };
+                    // The one encoding stage: the same bytes go to every transport and the
+                    // recorder.
+                    let payload = message.encode();
                     if let Some(z) = &zenoh {
                         z.publish(topic, &payload).await;
                     }

@@ -9,8 +9,13 @@
 //!   keep-last 10 (matches rclpy's default subscriber); `/clock` best effort keep-last 1; the
 //!   speed command subscription reliable keep-last 10 (a best-effort rclpy publisher would not
 //!   match it; rclpy's default publisher does).
-//! - Payloads: the plant's CDR bytes are published unchanged (see [`RawCdr`]), so DDS peers
-//!   receive exactly what is recorded.
+//! - Outgoing: the CDR bytes that the run loop encoded once for every consumer are published
+//!   unchanged (see [`RawCdr`]), so DDS peers receive exactly what Zenoh peers receive and what
+//!   is recorded, and replay republishes recorded bytes through the same publishers.
+//! - Incoming: ros2-client decodes the speed command into [`Float64`] with its serde CDR
+//!   decoder (cdr-encoding); a sample it cannot decode is handed to the plant as a
+//!   [`MalformedCommand`] with ros2-client's reason, so it is rejected and reported like a
+//!   bad Zenoh payload.
 
 use std::collections::BTreeMap;
 use std::net::Ipv4Addr;
@@ -23,13 +28,16 @@ use serde::ser::SerializeTuple;
 
 use crate::config::Ros2Config;
 use crate::error::{NodeError, Result};
-use crate::plant::Via;
+use crate::plant::{MalformedCommand, SpeedCommand, Via};
 use crate::topics::{Direction, Reliability, Topic};
 use crate::transport::CommandSink;
 
 /// A CDR body (the payload without its 4-byte encapsulation header) that serialises as
 /// itself: a tuple of `u8`s has no length prefix and no alignment in CDR, so ros2-client's
-/// serialiser (which writes the header) reproduces the plant's payload byte for byte.
+/// serialiser (which writes the little-endian header `00 01 00 00`, the one
+/// [`pumpsph_msgs::encode`] writes) reproduces the payload byte for byte. One publisher type
+/// serves every topic, live and in replay, and each message is encoded once for all consumers
+/// instead of once more by ros2-client.
 #[derive(Clone, Debug)]
 pub struct RawCdr(pub Vec<u8>);
 
@@ -139,12 +147,12 @@ impl Ros2Transport {
                         let mut stream = Box::pin(sub.async_stream());
                         while let Some(r) = stream.next().await {
                             match r {
-                                Ok((m, _info)) => sink.send(pumpsph_msgs::encode(&m), Via::Ros2),
+                                Ok((m, _info)) => sink.send(SpeedCommand { via: Via::Ros2, message: Ok(m) }),
                                 Err(e) => {
-                                    // The raw bytes are not available here: hand the plant an
-                                    // empty payload so that the rejection is reported and recorded.
-                                    tracing::warn!("ros2 {name}: undecodable sample: {e:?}");
-                                    sink.send(Vec::new(), Via::Ros2);
+                                    // ros2-client does not hand out the bytes it failed on.
+                                    tracing::debug!("ros2 {name}: undecodable sample: {e:?}");
+                                    let reason = format!("ros2-client could not decode the sample: {e:?}");
+                                    sink.send(SpeedCommand { via: Via::Ros2, message: Err(MalformedCommand { reason, payload_len: None }) });
                                 }
                             }
                         }

@@ -1,6 +1,8 @@
 //! Zenoh transport with zenoh-bridge-ros2dds conventions: key = ROS topic without the
 //! leading '/' (after an optional prefix), payload = CDR bytes including the 4-byte
 //! encapsulation header. Peer mode, multicast scouting off by default, endpoints from config.
+//! Received speed commands are decoded here ([`SpeedCommand::decode`]), in the subscriber's
+//! callback.
 
 use std::collections::BTreeMap;
 
@@ -8,7 +10,7 @@ use zenoh::qos::CongestionControl;
 
 use crate::config::ZenohConfig;
 use crate::error::{NodeError, Result};
-use crate::plant::Via;
+use crate::plant::{SpeedCommand, Via};
 use crate::topics::{zenoh_key, Direction, Reliability, Topic};
 use crate::transport::CommandSink;
 
@@ -74,7 +76,7 @@ impl ZenohTransport {
                     let sink = sink.clone();
                     let s = session
                         .declare_subscriber(key.clone())
-                        .callback(move |sample| sink.send(sample.payload().to_bytes().into_owned(), Via::Zenoh))
+                        .callback(move |sample| sink.send(SpeedCommand::decode(&sample.payload().to_bytes(), Via::Zenoh)))
                         .await
                         .map_err(|e| NodeError::Zenoh(format!("subscriber {key}: {e}")))?;
                     subs.push(s);
