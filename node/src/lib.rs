@@ -14,6 +14,7 @@ pub mod command;
 pub mod config;
 pub mod error;
 pub mod inspect;
+pub mod logging;
 pub mod measure;
 pub mod plant;
 pub mod reading;

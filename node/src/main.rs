@@ -4,9 +4,8 @@ use clap::Parser;
 
 fn main() {
     let cli = pumpsph_node::cli::Cli::parse();
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,zenoh=warn,rustdds=warn,ros2_client=warn"));
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    // RUST_LOG as given, else the node's own messages with third-party warnings summarised.
+    let third_party = pumpsph_node::logging::init();
     let runtime = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(r) => r,
         Err(e) => {
@@ -22,5 +21,8 @@ fn main() {
         }
     };
     runtime.shutdown_timeout(std::time::Duration::from_secs(2));
+    for line in third_party.iter().flat_map(pumpsph_node::logging::ThirdPartySummary::lines) {
+        eprintln!("{line}");
+    }
     std::process::exit(code);
 }
