@@ -91,3 +91,69 @@ impl Patience {
         self.in_a_row = 0;
     }
 }
+
+/// Checks the states of a lockstep speed ramp against what the plant must do with the
+/// commands it was sent (`sent`, in order): the default plant (`launch_configs/node_default.toml`:
+/// slew limit `slew_rpm_per_s`, paddle wheel in water) started at rest.
+///
+/// - Every state reports as its target (`commanded_speed_rpm`) 0 (before the first command)
+///   or a value that was sent, and the last state the last value sent: the commands reached
+///   the plant.
+/// - The shaft speed follows the reported targets under the slew limit, state by state: from
+///   the previous state's speed, towards the target, by at most `slew * dt` (to within 1 rpm,
+///   the rounding of the solver's variable step), and it ends at the last command (the ramp
+///   must leave it time to get there).
+/// - The fluid resists the moving wheel: while the wheel turns at 60 rpm or more, the mean
+///   shaft torque about its axis is negative (against the rotation), and it is larger at the
+///   top of the ramp than at the bottom.
+///
+/// # Panics
+/// On any of these, with the offending state.
+pub fn check_speed_ramp(states: &[pumpsph_msgs::pumpsph_msgs::PumpState], sent: &[f64], slew_rpm_per_s: f64) {
+    let first = states.first().expect("at least one state");
+    let last = states.last().expect("at least one state");
+    // The controller may miss the state at t = 0 (published just after discovery).
+    if first.header.stamp.as_secs_f64() == 0.0 {
+        assert_eq!(first.shaft_speed_rpm, 0.0, "the plant starts at rest");
+    }
+    for s in states {
+        assert!(
+            s.commanded_speed_rpm == 0.0 || sent.contains(&s.commanded_speed_rpm),
+            "target {} rpm at t = {} s was never sent (sent {sent:?})",
+            s.commanded_speed_rpm,
+            s.header.stamp.as_secs_f64()
+        );
+    }
+    assert_eq!(Some(&last.commanded_speed_rpm), sent.last(), "the last command is the plant's target at the end");
+    for pair in states.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let dt = b.header.stamp.as_secs_f64() - a.header.stamp.as_secs_f64();
+        let max_change = slew_rpm_per_s * dt;
+        let expected = a.shaft_speed_rpm + (b.commanded_speed_rpm - a.shaft_speed_rpm).clamp(-max_change, max_change);
+        assert!(
+            (b.shaft_speed_rpm - expected).abs() <= 1.0,
+            "t = {} s: speed {} rpm, expected {expected} rpm (from {} rpm towards the target {} rpm at {slew_rpm_per_s} rpm/s)",
+            b.header.stamp.as_secs_f64(),
+            b.shaft_speed_rpm,
+            a.shaft_speed_rpm,
+            b.commanded_speed_rpm
+        );
+    }
+    assert!(
+        (last.shaft_speed_rpm - last.commanded_speed_rpm).abs() <= 1.0,
+        "the ramp ends at {} rpm, short of the last command {} rpm",
+        last.shaft_speed_rpm,
+        last.commanded_speed_rpm
+    );
+    let mean = |f: &dyn Fn(f64) -> bool| {
+        let v: Vec<f64> = states.iter().filter(|s| f(s.shaft_speed_rpm)).map(|s| s.shaft_torque).collect();
+        assert!(!v.is_empty(), "no state in the speed range");
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let turning = mean(&|rpm| rpm >= 60.0);
+    assert!(turning < 0.0, "mean torque {turning} N m at >= 60 rpm: the fluid must resist the rotation");
+    let slow = mean(&|rpm| rpm > 0.0 && rpm <= 40.0);
+    let fast = mean(&|rpm| rpm >= 100.0);
+    eprintln!("mean shaft torque: {slow} N m at (0, 40] rpm, {fast} N m at >= 100 rpm");
+    assert!(fast < 0.0 && fast.abs() > slow.abs(), "torque {slow} N m at (0, 40] rpm, {fast} N m at >= 100 rpm: must grow with speed");
+}

@@ -1,9 +1,10 @@
 //! ros2-client to ros2-client with separate Contexts (one DomainParticipant each), in one
-//! process: a controller node subscribes to the plant state and commands an rpm ramp;
-//! measured speed and torque change. Waits for matching, never sleeps.
+//! process: a controller node subscribes to the plant state and commands an rpm ramp; the
+//! shaft speed follows the commands under the slew limit and the fluid's torque resists the
+//! rotation ([`check_speed_ramp`]). Waits for matching, never sleeps.
 
 use futures::StreamExt;
-use pumpsph_integration_tests::{lockstep_config, run_with, runtime, Patience};
+use pumpsph_integration_tests::{check_speed_ramp, lockstep_config, run_with, runtime, Patience};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
 use pumpsph_msgs::std_msgs::Float64;
 use pumpsph_node::plant::StopReason;
@@ -14,10 +15,11 @@ use ros2_client::{NodeName, NodeOptions};
 const DOMAIN: u16 = 41;
 
 #[test]
-fn rpm_ramp_over_ros2_changes_speed_and_torque() {
+fn rpm_ramp_over_ros2_drives_the_shaft_against_the_fluid() {
     let mut cfg = lockstep_config(None, 0.6, 0.05);
     cfg.ros2.enabled = true;
     cfg.ros2.domain_id = Some(DOMAIN);
+    let slew = cfg.command.slew_rpm_per_s;
     let rt = runtime();
     let (ready_tx, ready_rx) = tokio::sync::oneshot::channel();
     let controller = async move {
@@ -41,6 +43,7 @@ fn rpm_ramp_over_ros2_changes_speed_and_torque() {
         tokio::time::timeout(std::time::Duration::from_secs(30), publ.wait_for_subscription(&node)).await.expect("command matched within 30 s");
         tokio::time::timeout(std::time::Duration::from_secs(30), sub.wait_for_publisher(&node)).await.expect("state matched within 30 s");
         let mut k = 1;
+        let mut sent = vec![20.0];
         publ.async_publish(Float64 { data: 20.0 }).await.expect("publish");
         let mut seen = Vec::new();
         let mut patience = Patience::default();
@@ -48,7 +51,7 @@ fn rpm_ramp_over_ros2_changes_speed_and_torque() {
         loop {
             let Ok(next) = tokio::time::timeout(Patience::WAIT, stream.next()).await else {
                 patience.lost();
-                publ.async_publish(Float64 { data: (20.0 * k as f64).min(120.0) }).await.expect("publish");
+                publ.async_publish(Float64 { data: sent[sent.len() - 1] }).await.expect("publish");
                 continue;
             };
             let (st, _) = next.expect("stream").expect("decodes as PumpState");
@@ -59,26 +62,18 @@ fn rpm_ramp_over_ros2_changes_speed_and_torque() {
                 break;
             }
             k += 1;
-            publ.async_publish(Float64 { data: (20.0 * k as f64).min(120.0) }).await.expect("publish");
+            sent.push((20.0 * k as f64).min(120.0));
+            publ.async_publish(Float64 { data: sent[sent.len() - 1] }).await.expect("publish");
         }
         spin.abort();
-        seen
+        (seen, sent)
     };
-    let (rep, seen) = rt.block_on(async {
+    let (rep, (seen, sent)) = rt.block_on(async {
         tokio::join!(run_with(cfg, move |_| {
             let _ = ready_tx.send(());
         }), controller)
     });
     assert!(matches!(rep.stop, StopReason::EndTime), "{:?}", rep.stop);
     assert!(seen.len() >= 10, "{} states", seen.len());
-    let first = &seen[0];
-    let last = seen.last().expect("states");
-    assert!(last.shaft_speed_rpm > 100.0, "speed {}", last.shaft_speed_rpm);
-    // The fluid resists the faster wheel: torque negative (pumping) and clearly changed.
-    assert!(
-        last.shaft_torque < 0.0 && (last.shaft_torque - first.shaft_torque).abs() > 0.2 * first.shaft_torque.abs(),
-        "torque {} -> {}",
-        first.shaft_torque,
-        last.shaft_torque
-    );
+    check_speed_ramp(&seen, &sent, slew);
 }

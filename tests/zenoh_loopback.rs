@@ -1,18 +1,20 @@
 //! In-process Zenoh round trip: a controller session (separate from the node's) subscribes
-//! to the plant state and drives an rpm ramp over the command key; measured speed and
-//! torque change. Keys and payloads follow zenoh-bridge-ros2dds conventions.
+//! to the plant state and drives an rpm ramp over the command key; the shaft speed follows
+//! the commands under the slew limit and the fluid's torque resists the rotation
+//! ([`check_speed_ramp`]). Keys and payloads follow zenoh-bridge-ros2dds conventions.
 
-use pumpsph_integration_tests::{lockstep_config, rpm, run_with, runtime, Patience};
+use pumpsph_integration_tests::{check_speed_ramp, lockstep_config, rpm, run_with, runtime, Patience};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
 use pumpsph_node::config::ZenohConfig;
 use pumpsph_node::plant::StopReason;
 use pumpsph_node::transport::zenoh::{open, wait_matching};
 
 #[test]
-fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
+fn rpm_ramp_over_zenoh_drives_the_shaft_against_the_fluid() {
     let endpoint = "tcp/127.0.0.1:17447".to_string();
     let mut cfg = lockstep_config(None, 0.6, 0.05);
     cfg.zenoh = ZenohConfig { enabled: true, listen: vec![endpoint.clone()], ..Default::default() };
+    let slew = cfg.command.slew_rpm_per_s;
     let rt = runtime();
     let (ready_tx, ready_rx) = tokio::sync::oneshot::channel();
     let controller = async move {
@@ -24,12 +26,13 @@ fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
         wait_matching(&cmd).await.expect("node's command subscriber matched");
         let mut k = 1;
         let mut patience = Patience::default();
+        let mut sent = vec![20.0];
         cmd.put(rpm(20.0)).await.expect("put");
         let mut seen = Vec::new();
         loop {
             let Ok(sample) = tokio::time::timeout(Patience::WAIT, states.recv_async()).await else {
                 patience.lost();
-                cmd.put(rpm((20.0 * k as f64).min(120.0))).await.expect("put");
+                cmd.put(rpm(sent[sent.len() - 1])).await.expect("put");
                 continue;
             };
             let sample = sample.expect("sample");
@@ -41,13 +44,14 @@ fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
                 break;
             }
             k += 1;
-            cmd.put(rpm((20.0 * k as f64).min(120.0))).await.expect("put");
+            sent.push((20.0 * k as f64).min(120.0));
+            cmd.put(rpm(sent[sent.len() - 1])).await.expect("put");
         }
         let clock_msgs = std::iter::from_fn(|| clock.try_recv().ok().flatten()).count();
         s.close().await.ok();
-        (seen, clock_msgs)
+        (seen, sent, clock_msgs)
     };
-    let (rep, (seen, clock_msgs)) = rt.block_on(async {
+    let (rep, (seen, sent, clock_msgs)) = rt.block_on(async {
         tokio::join!(run_with(cfg, move |_| {
             let _ = ready_tx.send(());
         }), controller)
@@ -55,15 +59,5 @@ fn rpm_ramp_over_zenoh_changes_speed_and_torque() {
     assert!(matches!(rep.stop, StopReason::EndTime), "{:?}", rep.stop);
     assert!(seen.len() >= 10, "{} states", seen.len());
     assert!(clock_msgs >= 10, "{clock_msgs} clock samples");
-    let first = &seen[0];
-    let last = seen.last().expect("states");
-    assert!(last.shaft_speed_rpm > 100.0, "speed {}", last.shaft_speed_rpm);
-    assert!(last.shaft_speed_rpm > first.shaft_speed_rpm + 50.0);
-    // The fluid resists the faster wheel: torque negative (pumping) and clearly changed.
-    assert!(
-        last.shaft_torque < 0.0 && (last.shaft_torque - first.shaft_torque).abs() > 0.2 * first.shaft_torque.abs(),
-        "torque {} -> {}",
-        first.shaft_torque,
-        last.shaft_torque
-    );
+    check_speed_ramp(&seen, &sent, slew);
 }
