@@ -69,28 +69,25 @@ impl ThirdPartySummary {
         self.counts.lock().unwrap_or_else(PoisonError::into_inner).clone()
     }
 
-    /// One line per crate that warned, for the end of the run, e.g.
-    /// `rustdds: 614 more warnings suppressed (first: WARN rustdds::rtps::writer: ...); set
-    /// RUST_LOG=rustdds=warn to see them`.
+    /// One line per crate with more than the one message already shown, for the end of the
+    /// run, e.g. `rustdds: 614 more warnings suppressed (first: WARN rustdds::rtps::writer:
+    /// ...); set RUST_LOG=rustdds=warn to see them`, or with both kinds `ros2_client: 1 more
+    /// message suppressed (1 warning and 1 error in all; first: ...); ...`.
     pub fn lines(&self) -> Vec<String> {
         self.counts()
             .iter()
             .filter(|(_, c)| c.total() > 1)
             .map(|(krate, c)| {
-                let mut what = String::new();
                 let more = c.total() - 1;
-                match (c.warnings, c.errors) {
-                    (_, 0) => {
-                        let _ = write!(what, "{more} more warning{}", plural(more));
-                    }
-                    (0, _) => {
-                        let _ = write!(what, "{more} more error{}", plural(more));
-                    }
-                    (w, e) => {
-                        let _ = write!(what, "{more} more warnings and errors ({w} warning{}, {e} error{} in all)", plural(w), plural(e));
-                    }
-                }
-                format!("{krate}: {what} suppressed (first: {}); set RUST_LOG={krate}=warn to see them", c.first)
+                let (what, all) = match (c.warnings, c.errors) {
+                    (_, 0) => (format!("{more} more warning{}", plural(more)), String::new()),
+                    (0, _) => (format!("{more} more error{}", plural(more)), String::new()),
+                    (w, e) => (
+                        format!("{more} more message{}", plural(more)),
+                        format!("{w} warning{} and {e} error{} in all; ", plural(w), plural(e)),
+                    ),
+                };
+                format!("{krate}: {what} suppressed ({all}first: {}); set RUST_LOG={krate}=warn to see them", c.first)
             })
             .collect()
     }
@@ -299,6 +296,24 @@ mod tests {
                 && lines[0].ends_with("set RUST_LOG=rustdds=warn to see them"),
             "{}",
             lines[0]
+        );
+    }
+
+    #[test]
+    fn summary_lines_name_what_was_suppressed() {
+        let summary = ThirdPartySummary::default();
+        {
+            let mut counts = summary.counts.lock().unwrap_or_else(PoisonError::into_inner);
+            counts.insert("ros2_client".into(), CrateCount { warnings: 1, errors: 1, first: "WARN ros2_client::a: x".into() });
+            counts.insert("zenoh".into(), CrateCount { warnings: 1, errors: 0, first: "WARN zenoh::b: shown already".into() });
+            counts.insert("rustdds".into(), CrateCount { warnings: 0, errors: 2, first: "ERROR rustdds::c: y".into() });
+        }
+        assert_eq!(
+            summary.lines(),
+            [
+                "ros2_client: 1 more message suppressed (1 warning and 1 error in all; first: WARN ros2_client::a: x); set RUST_LOG=ros2_client=warn to see them",
+                "rustdds: 1 more error suppressed (first: ERROR rustdds::c: y); set RUST_LOG=rustdds=warn to see them",
+            ]
         );
     }
 
