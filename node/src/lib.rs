@@ -5,15 +5,17 @@
 //! and inspection, and the batch tools ([`tools`]: simulate, study, bench, scene-info, plot).
 //! See `node/README.md` for topics, config reference and behaviour on faults.
 //!
-//! Data path (one direction): transport -> [`plant::PlantInput`] (bounded channel) -> plant
-//! thread (solver steps, measurements) -> [`plant::PlantEvent`] (bounded channel) -> the run
-//! loop ([`run_loop`]) -> publishers and the recorder thread.
+//! Data path (one direction): transport (decodes the command) -> [`plant::PlantInput`] (typed,
+//! bounded channel) -> plant thread (solver steps, measurements) -> [`plant::PlantEvent`]
+//! (typed samples, bounded channel) -> the run loop ([`run_loop`]), which encodes each message once
+//! -> the same CDR bytes to the publishers and the recorder thread.
 
 pub mod cli;
 pub mod command;
 pub mod config;
 pub mod error;
 pub mod inspect;
+pub mod logging;
 pub mod measure;
 pub mod plant;
 pub mod reading;
