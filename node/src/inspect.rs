@@ -173,14 +173,30 @@ pub fn report(rec: &Recording, window: Option<(f64, f64)>) -> String {
 /// CSV of the state series within `window`.
 pub fn write_csv(rows: &[Row], window: Option<(f64, f64)>, path: &Path) -> Result<()> {
     let (t0, t1) = window.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-    let mut out = String::from(
-        "t_s,speed_rpm,commanded_rpm,suction_pressure_pa,discharge_pressure_pa,flow_m3_s,torque_nm,head_m,hydraulic_power_w,shaft_power_w,efficiency,euler_power_w,step,dt_s,particles,health\n",
-    );
+    let io = |e: csv::Error| NodeError::io(path, std::io::Error::from(e));
+    let mut out = csv::Writer::from_path(path).map_err(io)?;
+    out.write_record([
+        "t_s",
+        "speed_rpm",
+        "commanded_rpm",
+        "suction_pressure_pa",
+        "discharge_pressure_pa",
+        "flow_m3_s",
+        "torque_nm",
+        "head_m",
+        "hydraulic_power_w",
+        "shaft_power_w",
+        "efficiency",
+        "euler_power_w",
+        "step",
+        "dt_s",
+        "particles",
+        "health",
+    ])
+    .map_err(io)?;
     for r in rows.iter().filter(|r| r.t >= t0 && r.t <= t1) {
         let s = &r.state;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        let reals = [
             r.t,
             s.shaft_speed_rpm,
             s.commanded_speed_rpm,
@@ -193,13 +209,12 @@ pub fn write_csv(rows: &[Row], window: Option<(f64, f64)>, path: &Path) -> Resul
             s.shaft_power,
             s.efficiency,
             s.euler_shaft_power,
-            s.step,
-            s.dt,
-            s.particle_count,
-            s.health
-        );
+        ];
+        let mut row: Vec<String> = reals.iter().map(f64::to_string).collect();
+        row.extend([s.step.to_string(), s.dt.to_string(), s.particle_count.to_string(), s.health.to_string()]);
+        out.write_record(&row).map_err(io)?;
     }
-    std::fs::write(path, out).map_err(|e| NodeError::io(path, e))
+    out.flush().map_err(|e| NodeError::io(path, e))
 }
 
 /// Plot speed, torque, flow and head (four stacked panels, top to bottom) against time,

@@ -98,23 +98,6 @@ impl CombineSpec {
     }
 }
 
-/// Splits one CSV line as a study writes it: fields separated by commas, text fields in double
-/// quotes (which may hold commas; a study writes no quote inside one).
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    for ch in line.chars() {
-        match ch {
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut field)),
-            c => field.push(c),
-        }
-    }
-    out.push(field);
-    out
-}
-
 /// Time, step and reason of a failed or stopped run's detail as [`Outcome::detail`] writes it
 /// (`t = 0.1234 s, step 567: reason`), so that writing the record again gives the same text.
 fn when_and_why(detail: &str) -> Option<(f64, u64, String)> {
@@ -127,17 +110,22 @@ fn when_and_why(detail: &str) -> Option<(f64, u64, String)> {
 /// The runs of a study's CSV table.
 pub fn read_study_csv(path: &Path) -> Result<Vec<RunRecord>> {
     let text = std::fs::read_to_string(path).map_err(|e| SolverError::io(path, e))?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    let mut lines = Vec::new();
+    for rec in reader.records() {
+        let rec = rec.map_err(|e| bad(path, e.position().map_or("a line".to_string(), |p| format!("line {}", p.line())), "unreadable CSV", e.to_string()))?;
+        let line = rec.position().map_or(0, |p| p.line() as usize - 1);
+        lines.push((line, rec.iter().map(String::from).collect::<Vec<String>>()));
+    }
+    let mut lines = lines.into_iter().filter(|(_, r)| !(r.len() == 1 && r[0].trim().is_empty()));
     let Some((_, head)) = lines.next() else { return Err(bad(path, "header", "empty file", "a study's CSV table")) };
-    let head = split_csv(head);
     let axes = head.iter().position(|c| c == FIXED[0]).unwrap_or(head.len());
     if head.len() < axes + FIXED.len() || head[axes..axes + FIXED.len()] != FIXED {
         return Err(bad(path, "header", head.join(","), format!("a study's CSV table: axis columns, then {}, then metrics", FIXED.join(","))));
     }
     let metrics = &head[axes + FIXED.len()..];
     let mut out = Vec::new();
-    for (n, line) in lines {
-        let row = split_csv(line);
+    for (n, row) in lines {
         let at = |k: usize| format!("line {}, column {}", n + 1, head[k]);
         if row.len() != head.len() {
             return Err(bad(path, format!("line {}", n + 1), format!("{} fields", row.len()), format!("{} fields, as the header has", head.len())));
@@ -243,13 +231,14 @@ fn write_csv(w: &mut dyn Write, runs: &[CombinedRun]) -> std::io::Result<()> {
     let mut head: Vec<String> = vec!["study".into(), "run".into()];
     head.extend(FIXED.map(String::from));
     head.extend(names.iter().cloned());
-    writeln!(w, "{}", head.join(","))?;
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record(&head)?;
     for CombinedRun { study, record: r } in runs {
-        let mut row = vec![format!("\"{study}\""), format!("\"{}\"", r.labels.join(" / "))];
+        let mut row = vec![study.clone(), r.labels.join(" / ")];
         row.extend(csv_fields(r, &names));
-        writeln!(w, "{}", row.join(","))?;
+        out.write_record(&row)?;
     }
-    Ok(())
+    out.flush()
 }
 
 fn write_markdown(w: &mut dyn Write, spec: &CombineSpec, path: &Path, runs: &[CombinedRun]) -> std::io::Result<()> {

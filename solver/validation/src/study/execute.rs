@@ -526,7 +526,7 @@ pub(crate) fn csv_fields(r: &RunRecord, names: &[String]) -> Vec<String> {
         format!("{:.3}", r.wall_s),
         format!("{:.0}", r.particle_steps_per_second),
         r.outcome.class().into(),
-        format!("\"{}\"", r.outcome.detail().replace('"', "'")),
+        r.outcome.detail(),
     ];
     row.extend(names.iter().map(|n| r.metric(n).map(|v| format!("{v:.6e}")).unwrap_or_default()));
     row
@@ -537,13 +537,14 @@ fn write_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std:
     let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
     head.extend(CSV_FIXED.map(String::from));
     head.extend(names.iter().cloned());
-    writeln!(w, "{}", head.join(","))?;
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record(&head)?;
     for r in records {
-        let mut row: Vec<String> = r.labels.iter().map(|l| format!("\"{l}\"")).collect();
+        let mut row = r.labels.clone();
         row.extend(csv_fields(r, &names));
-        writeln!(w, "{}", row.join(","))?;
+        out.write_record(&row)?;
     }
-    Ok(())
+    out.flush()
 }
 
 /// Every run's time series in one long-format file: the run's axis labels, then time and the
@@ -553,15 +554,17 @@ fn write_series_csv(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) 
     let mut head: Vec<String> = spec.axes.iter().map(|a| a.name.clone()).collect();
     head.push("t_s".into());
     head.extend(cols.iter().map(|c| c.to_string()));
-    writeln!(w, "{}", head.join(","))?;
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record(&head)?;
     for r in records {
-        let labels: Vec<String> = r.labels.iter().map(|l| format!("\"{l}\"")).collect();
         for (t, v) in &r.series {
-            let vals: Vec<String> = v[..cols.len()].iter().map(|x| format!("{x:.6e}")).collect();
-            writeln!(w, "{},{t:.6},{}", labels.join(","), vals.join(","))?;
+            let mut row = r.labels.clone();
+            row.push(format!("{t:.6}"));
+            row.extend(v[..cols.len()].iter().map(|x| format!("{x:.6e}")));
+            out.write_record(&row)?;
         }
     }
-    Ok(())
+    out.flush()
 }
 
 fn write_markdown(w: &mut dyn Write, spec: &StudySpec, records: &[RunRecord]) -> std::io::Result<()> {
