@@ -24,6 +24,13 @@ struct Case {
     names: &'static [&'static str],
 }
 
+/// A valid node configuration of the paddle plant with `$extra` appended.
+macro_rules! node_with {
+    ($extra:literal) => {
+        concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", $extra)
+    };
+}
+
 const W2: &str = "validation/still_water_2d.toml";
 const W3: &str = "validation/still_water_3d.toml";
 
@@ -94,11 +101,11 @@ const CASES: &[Case] = &[
     Case { what: "an Euler step every 0 steps", input: Input::Scene { fixture: W2, from: "euler_every = 40", to: "euler_every = 0" }, names: &["numerics.integrator.euler_every"] },
     Case { what: "a node config with an unknown section field", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[run]\nspeed = 3\n"), names: &["bad.toml", "speed"] },
     Case { what: "a speed limit that is a word", input: Input::Node("scene = \"x.toml\"\n[command]\nmax_rpm = \"fast\"\n"), names: &["bad.toml", "max_rpm"] },
-    Case { what: "a negative publish period", input: Input::Node(concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", "[run]\npublish_period = -1\n")), names: &["bad.toml", "run.publish_period"] },
+    Case { what: "a negative publish period", input: Input::Node(node_with!("[run]\npublish_period = -1\n")), names: &["bad.toml", "run.publish_period"] },
     Case { what: "a zero slew limit", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 0\n"), names: &["command.slew_rpm_per_s", "(0,"] },
-    Case { what: "a recording cap of 10 bytes", input: Input::Node(concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", "[record]\nmax_bytes = 10\n")), names: &["bad.toml", "record.max_bytes"] },
-    Case { what: "a Zenoh endpoint without a protocol", input: Input::Node(concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", "[zenoh]\nlisten = [\"localhost\"]\n")), names: &["bad.toml", "zenoh.listen"] },
-    Case { what: "a topic namespace without its slash", input: Input::Node(concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", "[topics]\nnamespace = \"pump\"\n")), names: &["bad.toml", "topics.namespace"] },
+    Case { what: "a recording cap of 10 bytes", input: Input::Node(node_with!("[record]\nmax_bytes = 10\n")), names: &["bad.toml", "record.max_bytes"] },
+    Case { what: "a Zenoh endpoint without a protocol", input: Input::Node(node_with!("[zenoh]\nlisten = [\"localhost\"]\n")), names: &["bad.toml", "zenoh.listen"] },
+    Case { what: "a topic namespace without its slash", input: Input::Node(node_with!("[topics]\nnamespace = \"pump\"\n")), names: &["bad.toml", "topics.namespace"] },
 ];
 
 /// The error `input` gives, and how long it took to give it.
@@ -148,7 +155,10 @@ fn the_estimate_bounds_what_the_shipped_scenes_build() {
         let n = (sim.fluid_count() + sim.boundary_count()) as f64;
         let est = s.particle_estimate();
         assert!(est >= n, "{rel}: estimate {est} below the {n} particles built");
-        assert!(est <= 20.0 * n, "{rel}: estimate {est} is no bound worth having for {n} particles");
+        // Shipped scenes stay far below the default limit; the bound is loose where a 3D
+        // domain is mostly air (CaseDambreak: 5.1 million nodes for 171 665 particles).
+        assert!(est < 2.0e7 / 4.0, "{rel}: estimate {est} near the default checks.max_particles");
+        assert!(est <= 50.0 * n, "{rel}: estimate {est} is no bound worth having for {n} particles");
     }
 }
 

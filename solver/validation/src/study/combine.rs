@@ -315,7 +315,8 @@ mod tests {
         assert_eq!(names, [("a", "dp 0.0125 / 1 none".to_string()), ("b", "fast start / zeta 3, dp 3 mm".to_string())]);
         let csv = std::fs::read_to_string(d.join("out/both.csv")).expect("csv");
         assert!(csv.starts_with("study,run,dp_m,"), "{csv}");
-        assert!(csv.contains("\"a\",\"dp 0.0125 / 1 none\",1.25e-2,70126,9000,"), "{csv}");
+        assert!(csv.contains("a,dp 0.0125 / 1 none,1.25e-2,70126,9000,"), "{csv}");
+        assert!(csv.contains(",\"fast start / zeta 3, dp 3 mm\",3e-3,"), "a label with a comma is quoted: {csv}");
         let back = read_study_csv(&d.join("out/both.csv")).expect("the combined table reads back as a study table");
         assert_eq!(back.len(), 2);
         assert!(std::fs::read_to_string(d.join("out/both.md")).expect("md").contains("| b | fast start / zeta 3, dp 3 mm | 0.003 |"));

@@ -2,7 +2,12 @@
 //! wetted volume, its sections and zones sit in the pipes and its pressure taps in the flow
 //! path, bad design values name their field, and at a coarse 6 mm a quick start to 1450 rpm
 //! turns the impeller the right way with the fluid torque opposing it, raises the discharge
-//! pressure over the suction pressure and starts the flow out of the discharge.
+//! pressure over the suction pressure and starts the flow out of the discharge. That last
+//! check covers the start-up's first millisecond at speed, when the pressure wave of the
+//! start dominates: it shows that the machine is assembled and turns the right way, not that
+//! it pumps. A settled operating point of the 3D pump takes 0.1 s of simulated time, about
+//! 2.5 h on 2 cores at 6 mm, which CI cannot run; a test from a committed settled checkpoint
+//! is open work.
 
 use crate::common;
 
@@ -113,7 +118,7 @@ fn bad_pump_values_name_the_field_and_range() {
 }
 
 #[test]
-fn coarse_3d_pump_turns_pushes_and_builds_head() {
+fn coarse_3d_pump_starts_with_the_loads_of_a_pump() {
     let mut scene = pump_scene(0.006);
     let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
     // A quick start (2 ms to 1450 rpm) so that a CI-sized run (about 470 steps) sees the
