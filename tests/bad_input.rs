@@ -93,6 +93,11 @@ const CASES: &[Case] = &[
     },
     Case { what: "an Euler step every 0 steps", input: Input::Scene { fixture: W2, from: "euler_every = 40", to: "euler_every = 0" }, names: &["numerics.integrator.euler_every"] },
     Case { what: "a node config with an unknown section field", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[run]\nspeed = 3\n"), names: &["bad.toml", "speed"] },
+    Case {
+        what: "an unknown sampling mode",
+        input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nsampling = \"sometimes\"\n"),
+        names: &["bad.toml", "sometimes", "mean", "instantaneous"],
+    },
     Case { what: "a speed limit that is a word", input: Input::Node("scene = \"x.toml\"\n[command]\nmax_rpm = \"fast\"\n"), names: &["bad.toml", "max_rpm"] },
     Case { what: "a negative publish period", input: Input::Node(concat!("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 100\n", "[run]\npublish_period = -1\n")), names: &["bad.toml", "run.publish_period"] },
     Case { what: "a zero slew limit", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 0\n"), names: &["command.slew_rpm_per_s", "(0,"] },

@@ -19,9 +19,10 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The default node config, recording to `file` (or not at all), transports off.
+/// The paddle-loop node config (`launch_configs/node_paddle_loop.toml`, the cheap plant the
+/// tests drive), recording to `file` (or not at all), transports off.
 pub fn default_config(record: Option<&Path>) -> NodeConfig {
-    let path = root().join("launch_configs/node_default.toml");
+    let path = root().join("launch_configs/node_paddle_loop.toml");
     let mut c = NodeConfig::load(&path).expect("default config");
     c.ros2.enabled = false;
     c.zenoh.enabled = false;
@@ -93,7 +94,7 @@ impl Patience {
 }
 
 /// Checks the states of a lockstep speed ramp against what the plant must do with the
-/// commands it was sent (`sent`, in order): the default plant (`launch_configs/node_default.toml`:
+/// commands it was sent (`sent`, in order): the paddle plant (`launch_configs/node_paddle_loop.toml`:
 /// slew limit `slew_rpm_per_s`, paddle wheel in water) started at rest.
 ///
 /// - Every state reports as its target (`commanded_speed_rpm`) 0 (before the first command)

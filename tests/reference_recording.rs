@@ -28,6 +28,11 @@ fn reference_recording_inspects_with_csv_and_plot() {
         pumpsph_node::inspect::plot(&rows, None, &out).expect("plot");
         assert!(std::fs::metadata(&out).expect("plot file").len() > 1000);
     }
+    // Every panel has its title with the unit, the time axis its label, and both axes tick values.
+    let svg = std::fs::read_to_string(dir.join("r.svg")).expect("svg");
+    for text in ["pumpsph plant state", "shaft speed (rpm)", "shaft torque (fluid on impeller) (N m)", "discharge flow (m^3/s)", "head (m)", "simulated time (s)", "N m", ">2.5<", "e-"] {
+        assert!(svg.contains(text), "the state plot lacks {text:?}");
+    }
 }
 
 #[test]

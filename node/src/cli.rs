@@ -152,6 +152,7 @@ pub async fn execute(cli: Cli) -> Result<i32> {
             let text = std::fs::read_to_string(&path).map_err(|e| NodeError::io(&path, e))?;
             let mut cfg = NodeConfig::from_toml(&text, &path)?;
             Overrides { ros2, zenoh, no_record, end_time, lockstep, record_file }.apply(&mut cfg)?;
+            let catalogue = cfg.plant.catalogue;
             let prepared = run_loop::prepare(cfg)?;
             let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
             let rep = run_loop::run(prepared, &text, RunOptions { progress }, signals(), |_| {}).await?;
@@ -174,8 +175,23 @@ pub async fn execute(cli: Cli) -> Result<i32> {
                 rep.commands.1
             );
             println!("last: {}", run_loop::summary_line(&rep.last));
+            let simulated = rep.last.time;
+            println!(
+                "real-time factor {:.4} (simulated {simulated:.3} s in {:.1} s of wall time)",
+                simulated / rep.wall_s.max(1e-9),
+                rep.wall_s
+            );
             let mut fault = false;
             if let Some(r) = &rep.recording {
+                // The operating point over the run's last third, beside the catalogue's.
+                if let Ok(rec) = crate::reading::Recording::read_lenient(&r.path) {
+                    let (rows, _) = crate::inspect::state_rows(&rec);
+                    let window = (simulated * 2.0 / 3.0, simulated);
+                    let p = crate::inspect::performance(&rows, Some(window));
+                    if p.samples >= 2 {
+                        print!("{}", crate::inspect::operating_point_table(&p, catalogue.as_ref()));
+                    }
+                }
                 println!("recording: {} ({} messages, {} bytes{})", r.path.display(), r.messages, r.bytes, if r.has_summary { "" } else { ", no summary" });
                 if let Some(f) = &r.fault {
                     fault = true;

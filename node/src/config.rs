@@ -3,7 +3,8 @@
 //!
 //! Unknown fields are errors; [`NodeConfig::validate`] checks every value and names the file
 //! and field. Every field is documented in `node/README.md` ("Config reference");
-//! `launch_configs/node_default.toml` is the documented default.
+//! `launch_configs/node_default.toml` is the documented default (the 2D pump);
+//! `launch_configs/node_paddle_loop.toml` the cheap paddle plant.
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +19,11 @@ use crate::error::{NodeError, Result};
 pub struct NodeConfig {
     /// Scene file, relative to this config file.
     pub scene: PathBuf,
+    /// Overrides of the scene's fields, as a study's `set` and `simulate --set` address them
+    /// (a dotted path, array elements by index, the value in TOML), applied before the scene is
+    /// checked: one scene file serves several plants (a spacing, a start-up, a throttle).
+    #[serde(default)]
+    pub scene_set: toml::Table,
     /// Measurement mapping.
     #[serde(default)]
     pub plant: PlantConfig,
@@ -73,11 +79,57 @@ pub struct PlantConfig {
     /// `<namespace>/probes/<name>/pressure`. Left out: all of them; `[]`: none.
     #[serde(default)]
     pub probes: Option<Vec<String>>,
+    /// How each published sample is taken from the solver steps of its period: `"mean"`
+    /// (default) or `"instantaneous"`, see [`Sampling`].
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// The pump's catalogue point, printed beside the run's operating point at its end.
+    #[serde(default)]
+    pub catalogue: Option<CataloguePoint>,
+}
+
+/// A pump's catalogue (duty) point at the plant's rated speed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CataloguePoint {
+    /// Flow (m^3/h).
+    pub flow_m3h: f64,
+    /// Head (m).
+    pub head_m: f64,
+    /// Shaft power (kW).
+    pub shaft_power_kw: f64,
+    /// Efficiency (fraction, 0-1).
+    pub efficiency: f64,
+}
+
+/// How a published sample of the pressures, flows, loads, speed and probes is taken from the
+/// solver steps of its publish period (of its control period in lockstep).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// The time-weighted mean over the period of every step's reading, as the anti-aliasing
+    /// filter of a data-acquisition system: the acoustic ringing of a weakly compressible
+    /// solver (periods of a few steps) averages out instead of aliasing into the sample rate.
+    /// Head, powers and efficiency are computed from the mean readings.
+    #[default]
+    Mean,
+    /// The reading of the period's last step alone.
+    Instantaneous,
 }
 
 impl Default for PlantConfig {
     fn default() -> Self {
-        Self { shaft: None, suction: None, discharge: None, depth_2d: None, euler: None, gauge_reference_pa: 0.0, probes: None }
+        Self {
+            shaft: None,
+            suction: None,
+            discharge: None,
+            depth_2d: None,
+            euler: None,
+            gauge_reference_pa: 0.0,
+            probes: None,
+            sampling: Sampling::Mean,
+            catalogue: None,
+        }
     }
 }
 
@@ -433,6 +485,12 @@ impl NodeConfig {
             return Err(c.err(&format!("plant.euler.{field}"), v, &allowed));
         }
         c.range("plant.gauge_reference_pa", p.gauge_reference_pa, -1e9, 1e9, false)?;
+        if let Some(cat) = &p.catalogue {
+            c.range("plant.catalogue.flow_m3h", cat.flow_m3h, 0.0, 1e7, true)?;
+            c.range("plant.catalogue.head_m", cat.head_m, 0.0, 1e5, true)?;
+            c.range("plant.catalogue.shaft_power_kw", cat.shaft_power_kw, 0.0, 1e6, true)?;
+            c.range("plant.catalogue.efficiency", cat.efficiency, 0.0, 1.0, true)?;
+        }
         let k = &self.command;
         c.range("command.max_rpm", k.max_rpm, -1e6, 1e6, false)?;
         c.range("command.min_rpm", k.min_rpm, -1e6, k.max_rpm, false)

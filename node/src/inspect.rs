@@ -116,6 +116,31 @@ pub fn performance(rows: &[Row], window: Option<(f64, f64)>) -> PerformanceRepor
     }
 }
 
+/// The operating point of `p` (means and standard deviations over its window) as a table, each
+/// quantity beside the catalogue's and its error when a catalogue point is given.
+pub fn operating_point_table(p: &PerformanceReport, catalogue: Option<&crate::config::CataloguePoint>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "operating point over {:.3}-{:.3} s of simulated time ({} samples, mean +- sd):", p.window.0, p.window.1, p.samples);
+    let _ = writeln!(s, "  {:<18} {:>22} {:>11} {:>12}", "", "simulated", "catalogue", "error");
+    let rows: [(&str, Stat, f64, Option<f64>, bool); 5] = [
+        ("speed (rpm)", p.speed, 1.0, None, false),
+        ("flow (m^3/h)", p.flow, 3600.0, catalogue.map(|c| c.flow_m3h), false),
+        ("head (m)", p.head, 1.0, catalogue.map(|c| c.head_m), false),
+        ("shaft power (kW)", p.shaft_power, 1e-3, catalogue.map(|c| c.shaft_power_kw), false),
+        ("efficiency (%)", p.efficiency, 100.0, catalogue.map(|c| 100.0 * c.efficiency), true),
+    ];
+    for (name, st, scale, cat, points) in rows {
+        let sim = format!("{:.4} +- {:.3}", st.mean * scale, st.std * scale);
+        let (cat_s, err_s) = match cat {
+            Some(c) if points => (format!("{c:.2}"), format!("{:+.1} points", st.mean * scale - c)),
+            Some(c) => (format!("{c:.3}"), format!("{:+.1} %", 100.0 * (st.mean * scale / c - 1.0))),
+            None => (String::new(), String::new()),
+        };
+        let _ = writeln!(s, "  {name:<18} {sim:>22} {cat_s:>11} {err_s:>12}");
+    }
+    s
+}
+
 /// The text report of `pumpsph inspect`.
 pub fn report(rec: &Recording, window: Option<(f64, f64)>) -> String {
     let mut s = String::new();
@@ -222,35 +247,38 @@ pub fn write_csv(rows: &[Row], window: Option<(f64, f64)>, path: &Path) -> Resul
 /// the report printed by `inspect` gives each panel's range.
 pub fn plot(rows: &[Row], window: Option<(f64, f64)>, path: &Path) -> Result<String> {
     use plotters::prelude::*;
+    pumpsph_validation::chart_font::register();
     let (t0, t1) = window.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
     let w: Vec<&Row> = rows.iter().filter(|r| r.t >= t0 && r.t <= t1).collect();
     if w.len() < 2 {
         return Err(NodeError::Plot { path: path.to_path_buf(), reason: "fewer than 2 state samples in the window".into() });
     }
     let signals: [Signal; 4] = [
-        ("speed (rpm)", |s| s.shaft_speed_rpm, BLUE),
-        ("torque (N m)", |s| s.shaft_torque, RED),
-        ("flow (m^3/s)", |s| s.flow_rate, GREEN),
-        ("head (m)", |s| s.head, MAGENTA),
+        ("shaft speed", "rpm", |s| s.shaft_speed_rpm, BLUE),
+        ("shaft torque (fluid on impeller)", "N m", |s| s.shaft_torque, RED),
+        ("discharge flow", "m^3/s", |s| s.flow_rate, GREEN),
+        ("head", "m", |s| s.head, MAGENTA),
     ];
     let x0 = w[0].t;
     let x1 = w[w.len() - 1].t;
     let mut legend = String::new();
     let err = |e: String| NodeError::Plot { path: path.to_path_buf(), reason: e };
+    let title = format!("pumpsph plant state, {x0:.3} to {x1:.3} s of simulated time ({} samples)", w.len());
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
-        "png" => draw_panels(BitMapBackend::new(path, (900, 1000)).into_drawing_area(), &w, &signals, &mut legend).map_err(err)?,
-        "svg" => draw_panels(SVGBackend::new(path, (900, 1000)).into_drawing_area(), &w, &signals, &mut legend).map_err(err)?,
+        "png" => draw_panels(BitMapBackend::new(path, (1000, 1100)).into_drawing_area(), &title, &w, &signals, &mut legend).map_err(err)?,
+        "svg" => draw_panels(SVGBackend::new(path, (1000, 1100)).into_drawing_area(), &title, &w, &signals, &mut legend).map_err(err)?,
         other => return Err(NodeError::Plot { path: path.to_path_buf(), reason: format!("unknown extension {other:?}: use .png or .svg") }),
     }
     Ok(format!("panels, top to bottom, time {x0:.3} .. {x1:.3} s:\n{legend}"))
 }
 
-
-type Signal = (&'static str, fn(&PumpState) -> f64, plotters::style::RGBColor);
+/// A panel: title, unit, the value from a state, colour.
+type Signal = (&'static str, &'static str, fn(&PumpState) -> f64, plotters::style::RGBColor);
 
 fn draw_panels<DB: plotters::prelude::DrawingBackend>(
     root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
     w: &[&Row],
     signals: &[Signal],
     legend: &mut String,
@@ -259,8 +287,9 @@ fn draw_panels<DB: plotters::prelude::DrawingBackend>(
     let x0 = w[0].t;
     let x1 = w[w.len() - 1].t;
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
     let panels = root.split_evenly((signals.len(), 1));
-    for (panel, (name, f, color)) in panels.iter().zip(signals.iter()) {
+    for (panel, (name, unit, f, color)) in panels.iter().zip(signals.iter()) {
         let ys: Vec<f64> = w.iter().map(|r| f(&r.state)).filter(|y| y.is_finite()).collect();
         let (mut lo, mut hi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(*y), b.max(*y)));
         if !lo.is_finite() {
@@ -269,10 +298,26 @@ fn draw_panels<DB: plotters::prelude::DrawingBackend>(
         if hi - lo < 1e-12 {
             (lo, hi) = (lo - 0.5, hi + 0.5);
         }
-        let _ = writeln!(legend, "{name}: {lo:.4e} .. {hi:.4e}");
-        let area = panel.margin(8, 8, 8, 8);
-        let mut chart = ChartBuilder::on(&area).build_cartesian_2d(x0..x1, lo..hi).map_err(|e| e.to_string())?;
-        chart.plotting_area().fill(&RGBColor(248, 248, 248)).map_err(|e| e.to_string())?;
+        let _ = writeln!(legend, "{name} ({unit}): {lo:.4e} .. {hi:.4e}");
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{name} ({unit})"), ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(36)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x0..x1, lo..hi)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("simulated time (s)")
+            .y_desc(*unit)
+            .x_labels(10)
+            .y_labels(6)
+            .y_label_formatter(&|y| format!("{y:.3e}"))
+            .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 13))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| e.to_string())?;
         if lo < 0.0 && hi > 0.0 {
             chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.3))).map_err(|e| e.to_string())?;
         }

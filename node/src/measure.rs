@@ -144,6 +144,100 @@ pub struct Readings {
     pub probes: Vec<f64>,
 }
 
+/// The time-weighted running mean of the readings over one sample period
+/// ([`crate::config::Sampling::Mean`]): each step's reading enters with the step's length.
+/// Pressures that are dry (NaN) in some steps are averaged over the steps that were wet.
+#[derive(Clone, Debug, Default)]
+pub struct PeriodMean {
+    weight: f64,
+    suction: SectionSum,
+    discharge: SectionSum,
+    force: [f64; 3],
+    torque: [f64; 3],
+    rpm: f64,
+    /// Per probe: (sum of weight x pressure, weight of the wet steps).
+    probes: Vec<(f64, f64)>,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct SectionSum {
+    flow_rate: f64,
+    mean_velocity: f64,
+    wetted_fraction: f64,
+    pressure: f64,
+    pressure_weight: f64,
+}
+
+impl SectionSum {
+    fn add(&mut self, v: &SectionValue, w: f64) {
+        self.flow_rate += w * v.flow_rate;
+        self.mean_velocity += w * v.mean_velocity;
+        self.wetted_fraction += w * v.wetted_fraction;
+        if v.pressure.is_finite() {
+            self.pressure += w * v.pressure;
+            self.pressure_weight += w;
+        }
+    }
+
+    fn mean(&self, weight: f64, latest: &SectionValue) -> SectionValue {
+        SectionValue {
+            flow_rate: self.flow_rate / weight,
+            mean_velocity: self.mean_velocity / weight,
+            wetted_fraction: self.wetted_fraction / weight,
+            pressure: if self.pressure_weight > 0.0 { self.pressure / self.pressure_weight } else { f64::NAN },
+            ..latest.clone()
+        }
+    }
+}
+
+impl PeriodMean {
+    /// Add the reading after a step of length `dt` (s).
+    pub fn add(&mut self, r: &Readings, dt: f64) {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return;
+        }
+        self.weight += dt;
+        if let Some(v) = &r.suction {
+            self.suction.add(v, dt);
+        }
+        if let Some(v) = &r.discharge {
+            self.discharge.add(v, dt);
+        }
+        for k in 0..3 {
+            self.force[k] += dt * r.force[k];
+            self.torque[k] += dt * r.torque[k];
+        }
+        self.rpm += dt * r.rpm;
+        self.probes.resize(r.probes.len(), (0.0, 0.0));
+        for (acc, p) in self.probes.iter_mut().zip(&r.probes) {
+            if p.is_finite() {
+                acc.0 += dt * p;
+                acc.1 += dt;
+            }
+        }
+    }
+
+    /// The mean reading of the period, with the time, step, counts and health of `latest`
+    /// (the period's last reading), and a fresh period begun; `latest` itself when no step
+    /// entered the period (the sample at t = 0).
+    pub fn take(&mut self, latest: Readings) -> Readings {
+        let p = std::mem::take(self);
+        if p.weight <= 0.0 {
+            return latest;
+        }
+        let w = p.weight;
+        Readings {
+            suction: latest.suction.as_ref().map(|v| p.suction.mean(w, v)),
+            discharge: latest.discharge.as_ref().map(|v| p.discharge.mean(w, v)),
+            force: p.force.map(|x| x / w),
+            torque: p.torque.map(|x| x / w),
+            rpm: p.rpm / w,
+            probes: p.probes.iter().map(|(s, pw)| if *pw > 0.0 { s / pw } else { f64::NAN }).collect(),
+            ..latest
+        }
+    }
+}
+
 /// The derived pump quantities.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Performance {

@@ -21,9 +21,9 @@ use pumpsph_scene::Scene;
 use pumpsph_core::SolverError;
 
 use crate::command::{Accepted, Governor, GovernorEvent, Rejection};
-use crate::config::{NodeConfig, RunMode, WatchdogAction};
+use crate::config::{NodeConfig, RunMode, Sampling, WatchdogAction};
 use crate::error::NodeError;
-use crate::measure::{diagnostics, Performance, MeasurementSetup, Readings, SampleMessage};
+use crate::measure::{diagnostics, MeasurementSetup, PeriodMean, Performance, Readings, SampleMessage};
 use crate::topics::TopicKind;
 
 /// Capacity of the command channel into the plant.
@@ -231,6 +231,8 @@ struct Plant {
     /// Readings of the last sample taken from a valid state: the FAILED sample after a solver
     /// blow-up repeats them (the state at the failure is not a measurement).
     last_good: Option<Readings>,
+    /// The running mean of the current sample period ([`Sampling::Mean`]).
+    period: PeriodMean,
 }
 
 /// Events and samples cannot be sent: the consumer is gone. Stop quietly.
@@ -290,6 +292,7 @@ impl Plant {
             pending: Vec::new(),
             health: (PumpState::HEALTH_OK, String::new()),
             last_good: None,
+            period: PeriodMean::default(),
             input_closed: false,
             last_wall: Instant::now(),
             last_step: 0,
@@ -422,6 +425,7 @@ impl Plant {
             }
         } else {
             let r = self.readings();
+            let r = if self.cfg.plant.sampling == Sampling::Mean { self.period.take(r) } else { r };
             self.last_good = Some(r.clone());
             r
         };
@@ -510,6 +514,10 @@ impl Plant {
                 Ok(i) => i,
                 Err(e) => return self.finish(StopReason::Failed(e)),
             };
+            if self.cfg.plant.sampling == Sampling::Mean {
+                let r = self.readings();
+                self.period.add(&r, info.dt);
+            }
             let t = info.time;
             let at_control = mode == RunMode::Lockstep && t >= next_control - eps;
             let at_end = t >= self.end_time - eps;

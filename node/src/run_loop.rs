@@ -105,9 +105,19 @@ pub struct Prepared {
 /// Config, scene and I/O errors.
 pub fn prepare(config: NodeConfig) -> Result<Prepared> {
     let path = config.scene_path();
-    let scene_text = std::fs::read_to_string(&path).map_err(|e| NodeError::io(&path, e))?;
+    let mut scene_text = std::fs::read_to_string(&path).map_err(|e| NodeError::io(&path, e))?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let scene = Scene::from_toml(&scene_text, &path.display().to_string(), &base)?;
+    let file = path.display().to_string();
+    let scene = if config.scene_set.is_empty() {
+        Scene::from_toml(&scene_text, &file, &base)?
+    } else {
+        // The scene as the node config amends it; the recording's metadata carries this text.
+        let mut table: toml::Table = toml::from_str(&scene_text).map_err(|e| NodeError::ConfigSyntax { file: file.clone(), message: e.to_string() })?;
+        let label = format!("{file} [with scene_set of {}]", config.file.display());
+        pumpsph_validation::study::apply_overrides(&mut table, &config.scene_set, &label)?;
+        scene_text = toml::to_string(&table).map_err(|e| NodeError::ConfigSyntax { file: label.clone(), message: e.to_string() })?;
+        Scene::from_table(&table, &label, &base)?
+    };
     config.validate_against(&scene)?;
     let topics = topics::topics(
         &config.topics.namespace,
@@ -245,7 +255,7 @@ pub async fn run(
 
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new((end_time * 1000.0).round().max(1.0) as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% {msg}") {
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% ETA {eta} {msg}") {
             b.set_style(style.progress_chars("=> "));
         }
         Some(b)

@@ -51,9 +51,9 @@ kill -INT $NODE; wait $NODE; n=$?
 "$BIN" run tests/scenes/node_blowup.toml --quiet --record-file "$OUT/blowup.mcap" > "$OUT/node_blowup.log" 2>&1; n=$?
 [ $n -eq 2 ] && grep -q "SOLVER FAILURE" "$OUT/node_blowup.log" && pass "blow-up reported (exit 2)" || fail "blow-up run exit $n"
 
-# 5. A rosbag2 directory (record.rosbag2 = true: metadata.yaml next to the .mcap), the default
+# 5. A rosbag2 directory (record.rosbag2 = true: metadata.yaml next to the .mcap), the paddle
 #    plant's config with that one change.
-sed -e "s|^scene = \"\([^\"]*\)\"|scene = \"$ROOT/launch_configs/\1\"|" -e "s|^rosbag2 = false|rosbag2 = true|" launch_configs/node_default.toml > "$OUT/rosbag2.toml"
+sed -e "s|^scene = \"\([^\"]*\)\"|scene = \"$ROOT/launch_configs/\1\"|" -e "s|^rosbag2 = false|rosbag2 = true|" launch_configs/node_paddle_loop.toml > "$OUT/rosbag2.toml"
 "$BIN" run "$OUT/rosbag2.toml" --quiet --end-time 0.3 --record-file "$OUT/bag" > "$OUT/node_rosbag2.log" 2>&1; n=$?
 [ $n -eq 0 ] && [ -f "$OUT/bag/metadata.yaml" ] && pass "rosbag2 directory written" || fail "rosbag2 directory run exit $n"
 

@@ -55,13 +55,40 @@ pub fn run(a: PlotArgs) -> Result<i32> {
     let keep = |p: &[f64; 3]| scene.scene.dimensions == 2 || (p[axis] - value).abs() <= half;
     let (d_lo, d_hi) = (scene.domain.lo, scene.domain.hi);
     let (lo, hi) = ([d_lo[ia], d_lo[ib]], [d_hi[ia], d_hi[ib]]);
-    let w = 1000u32;
-    let h = ((hi[1] - lo[1]) / (hi[0] - lo[0]) * w as f64).round().clamp(100.0, 8000.0) as u32;
+    let snap = sim.fluid_snapshot();
+    let vmax = snap.vel.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(1e-9, f64::max);
+    // The plot area keeps the domain's aspect; title and axes add their margins around it.
+    let (w, title_h, x_area, y_area) = (1000u32, 40u32, 45u32, 70u32);
+    let plot_w = w - y_area - 20;
+    let plot_h = ((hi[1] - lo[1]) / (hi[0] - lo[0]) * plot_w as f64).round().clamp(100.0, 8000.0) as u32;
+    let h = plot_h + title_h + x_area + 20;
     let draw_err = |e: String| NodeError::io(&a.out, std::io::Error::other(e));
+    pumpsph_validation::chart_font::register();
     let root = BitMapBackend::new(&a.out, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root).build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1]).map_err(|e| draw_err(e.to_string()))?;
-    let px = ((scene.numerics.dp / (hi[0] - lo[0]) * w as f64) * 0.5).ceil().max(1.0) as i32;
+    let names = ["x", "y", "z"];
+    let plane = if scene.scene.dimensions == 2 { String::new() } else { format!(", slab {} = {value} m", names[axis]) };
+    let title = format!(
+        "{} at t = {:.4} s{plane}: walls grey, open boundaries green, fluid by speed (blue 0, red {vmax:.3} m/s)",
+        scene.scene.name,
+        sim.time()
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 15))
+        .margin(10)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])
+        .map_err(|e| draw_err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(format!("{} (m)", names[ia]))
+        .y_desc(format!("{} (m)", names[ib]))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| draw_err(e.to_string()))?;
+    let px = ((scene.numerics.dp / (hi[0] - lo[0]) * plot_w as f64) * 0.5).ceil().max(1.0) as i32;
     let open: Vec<bool> = sim.bodies().iter().map(|b| b.open_boundary).collect();
     chart
         .draw_series(sim.boundary_positions().into_iter().filter(|(p, _)| keep(p)).map(|(p, b)| {
@@ -69,8 +96,6 @@ pub fn run(a: PlotArgs) -> Result<i32> {
             Circle::new((p[ia], p[ib]), px, c.filled())
         }))
         .map_err(|e| draw_err(e.to_string()))?;
-    let snap = sim.fluid_snapshot();
-    let vmax = snap.vel.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(1e-9, f64::max);
     chart
         .draw_series(snap.pos.iter().zip(&snap.vel).filter(|(p, _)| keep(p)).map(|(p, v)| {
             let s = ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / vmax).clamp(0.0, 1.0);

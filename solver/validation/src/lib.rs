@@ -5,5 +5,6 @@
 //! study runner ([`study`]: matrices of scene variants, case evaluators, resumable runs,
 //! tables and charts).
 
+pub mod chart_font;
 pub mod reference;
 pub mod study;

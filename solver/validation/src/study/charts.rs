@@ -1,4 +1,5 @@
-//! SVG charts of a study (plotters, SVG backend: no fonts or system libraries needed).
+//! SVG charts of a study (plotters, SVG backend, the embedded chart font: no system fonts or
+//! libraries needed).
 
 use std::path::Path;
 
@@ -57,6 +58,7 @@ fn scatter(
     records: &[RunRecord],
     with_front: bool,
 ) -> Result<()> {
+    crate::chart_font::register();
     let (x0, x1) = log_range(pts.iter().map(|p| p.0)).unwrap_or((0.1, 10.0));
     let (y0, y1) = log_range(pts.iter().map(|p| p.1)).unwrap_or((1e-3, 1.0));
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
@@ -101,6 +103,7 @@ fn scatter(
 /// column (`cases::SERIES_OVERLAYS`: an analytic solution or an experiment) is drawn in black
 /// over the column it belongs to, once, from the first run that has it.
 fn series_chart(path: &Path, name: &str, records: &[RunRecord]) -> Result<()> {
+    crate::chart_font::register();
     let cols = super::execute::series_columns(records);
     let runs: Vec<&RunRecord> = records.iter().filter(|r| !r.series.is_empty()).collect();
     if cols.is_empty() || runs.is_empty() {
