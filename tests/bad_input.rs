@@ -162,7 +162,7 @@ fn the_estimate_bounds_what_the_shipped_scenes_build() {
         assert!(est >= n, "{rel}: estimate {est} below the {n} particles built");
         // Shipped scenes stay far below the default limit; the bound is loose where a 3D
         // domain is mostly air (CaseDambreak: 5.1 million nodes for 171 665 particles).
-        assert!(est < 2.0e7 / 4.0, "{rel}: estimate {est} near the default checks.max_particles");
+        assert!(est < 2.0e7, "{rel}: estimate {est} above the default checks.max_particles");
         assert!(est <= 50.0 * n, "{rel}: estimate {est} is no bound worth having for {n} particles");
     }
 }

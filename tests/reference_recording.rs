@@ -30,8 +30,10 @@ fn reference_recording_inspects_with_csv_and_plot() {
     }
     // Every panel has its title with the unit, the time axis its label, and both axes tick values.
     let svg = std::fs::read_to_string(dir.join("r.svg")).expect("svg");
-    for text in ["pumpsph plant state", "shaft speed (rpm)", "shaft torque (fluid on impeller) (N m)", "discharge flow (m^3/s)", "head (m)", "simulated time (s)", "N m", ">2.5<", "e-"] {
-        assert!(svg.contains(text), "the state plot lacks {text:?}");
+    let texts: Vec<&str> = svg.split("</text>").filter_map(|t| t.rsplit('>').next()).map(str::trim).collect();
+    assert!(texts.iter().any(|t| t.starts_with("pumpsph plant state")), "no title: {texts:?}");
+    for text in ["shaft speed (rpm)", "shaft torque (fluid on impeller) (N m)", "discharge flow (m^3/s)", "head (m)", "simulated time (s)", "N m", "2.5", "100", "-0.1"] {
+        assert!(texts.contains(&text), "the state plot lacks the text {text:?}: {texts:?}");
     }
 }
 

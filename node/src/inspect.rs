@@ -273,6 +273,19 @@ pub fn plot(rows: &[Row], window: Option<(f64, f64)>, path: &Path) -> Result<Str
     Ok(format!("panels, top to bottom, time {x0:.3} .. {x1:.3} s:\n{legend}"))
 }
 
+/// A tick value: plain decimals for everyday magnitudes, scientific notation beyond them.
+fn tick_label(y: f64) -> String {
+    let a = y.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-2..1e5).contains(&a) {
+        let s = format!("{y:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{y:.2e}")
+    }
+}
+
 /// A panel: title, unit, the value from a state, colour.
 type Signal = (&'static str, &'static str, fn(&PumpState) -> f64, plotters::style::RGBColor);
 
@@ -312,7 +325,7 @@ fn draw_panels<DB: plotters::prelude::DrawingBackend>(
             .y_desc(*unit)
             .x_labels(10)
             .y_labels(6)
-            .y_label_formatter(&|y| format!("{y:.3e}"))
+            .y_label_formatter(&|y| tick_label(*y))
             .label_style(("sans-serif", 12))
             .axis_desc_style(("sans-serif", 13))
             .light_line_style(RGBColor(235, 235, 235))
