@@ -1,20 +1,17 @@
 //! The parametric 3D pump (launch_configs/pump/pump_3d.toml): the scene fills exactly the
 //! wetted volume, its sections and zones sit in the pipes and its pressure taps in the flow
-//! path, bad design values name their field, and at a coarse 6 mm a quick start to 1450 rpm
-//! turns the impeller the right way with the fluid torque opposing it, raises the discharge
-//! pressure over the suction pressure and starts the flow out of the discharge. That last
-//! check covers the start-up's first millisecond at speed, when the pressure wave of the
-//! start dominates: it shows that the machine is assembled and turns the right way, not that
-//! it pumps. A settled operating point of the 3D pump takes 0.1 s of simulated time, about
-//! 2.5 h on 2 cores at 6 mm, which CI cannot run; a test from a committed settled checkpoint
-//! is open work.
+//! path, and bad design values name their field. Whether it pumps needs a settled operating
+//! point (0.1 s of simulated time, about 55 min alone on 2 cores at 6 mm): the studies measure
+//! it (VALIDATION.md section 6); a CI test from a committed settled checkpoint is open work.
+//! A check of the start-up's first millisecond (torque sign, pressure rise, outflow during the
+//! start's pressure wave) was removed: an impeller that does not pump passed it.
 
 use crate::common;
 
 use pumpsph_pump::pump3d::Zone;
 use pumpsph_geometry::shapes::Lattice;
 use pumpsph_core::math::VectorOps;
-use pumpsph_scene::{MotionProfile, Scene};
+use pumpsph_scene::Scene;
 use pumpsph_core::D3;
 
 fn pump_scene(dp: f64) -> Scene {
@@ -115,44 +112,4 @@ fn bad_pump_values_name_the_field_and_range() {
     assert!(e.contains("open_boundaries[0].velocity.mode") && e.contains("only an outlet"), "{e}");
     let e = load_edited("[pump3d]", "[pump3d_unused]");
     assert!(e.contains("pump3d_unused"), "{e}");
-}
-
-#[test]
-fn coarse_3d_pump_starts_with_the_loads_of_a_pump() {
-    let mut scene = pump_scene(0.006);
-    let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
-    // A quick start (2 ms to 1450 rpm) so that a CI-sized run (about 470 steps) sees the
-    // impeller work. Measured 2026-12-17 (simulate, 0.1 ms series) over the first ms at full
-    // speed: torque -460 to -630 N m, discharge flow 2.6e-3 rising to 1.2e-2 m3/s, p_d - p_s
-    // 220-260 kPa (the start-up's pressure wave; it falls to 2 kPa by 5 ms, so the window
-    // must not be moved later without a new look). The earlier 5 ms start with a 6-10 ms
-    // window took 1 550 steps. With the valve's speed from the flux it absorbs (2026-12-17):
-    // -515 N m, 5.3e-3 m3/s and 207 kPa over the window.
-    scene.bodies[imp].profile = Some(MotionProfile { rpm: vec![[0.0, 0.0], [0.002, 1450.0]], velocity: [0.0; 3] });
-    let mut sim = scene.build_into::<D3>().expect("build");
-    let id = sim.body_id("impeller").expect("body");
-    let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
-    let (suction, discharge) = (sec("suction"), sec("discharge"));
-    let (t0, t1) = (0.002, 0.003);
-    let (mut t, mut torque, mut q_d, mut dp) = (0.0, 0.0, 0.0, 0.0);
-    while sim.time() < t1 {
-        let now = sim.time();
-        scene.apply_profiles(&mut sim, now).expect("profile");
-        let info = sim.step().unwrap_or_else(|e| panic!("3D pump blew up: {e}"));
-        if info.time > t0 {
-            let s = pumpsph_core::measure::section(&sim, &suction);
-            let d = pumpsph_core::measure::section(&sim, &discharge);
-            t += info.dt;
-            torque += sim.bodies()[id].axial_torque() * info.dt;
-            q_d += d.flow_rate * info.dt;
-            dp += (d.pressure - s.pressure) * info.dt;
-        }
-    }
-    let (torque, q_d, dp) = (torque / t, q_d / t, dp / t);
-    let angle = sim.bodies()[id].angle;
-    println!("{} steps; over {t0}-{t1} s: torque {torque:.1} N m, discharge flow {q_d:.2e} m3/s, p_d - p_s {dp:.0} Pa, angle {angle:.3} rad", sim.step_count());
-    assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise about +z (angle {angle})");
-    assert!(torque < 0.0, "the fluid torque must oppose the rotation: {torque} N m");
-    assert!(dp > 0.0, "the discharge pressure must exceed the suction pressure: {dp} Pa");
-    assert!(q_d > 0.0, "the flow must start out of the discharge: {q_d} m3/s");
 }
