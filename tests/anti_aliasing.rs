@@ -9,9 +9,9 @@
 //! that of the same plant sampled instantaneously every 2 ms (the solver's acoustic ringing
 //! and the blade passing, aliased). Removing the averaging fails all three.
 
-use pumpsph_integration_tests::{root, run_with, runtime, scratch};
+use pumpsph_integration_tests::{config, run_with, runtime, scratch};
 use pumpsph_msgs::pumpsph_msgs::PumpState;
-use pumpsph_node::config::{NodeConfig, Sampling};
+use pumpsph_node::config::Sampling;
 use pumpsph_node::reading::Recording;
 
 const WINDOW: (f64, f64) = (0.05, 0.09);
@@ -20,11 +20,7 @@ const PERIOD: f64 = 0.002;
 /// (time, last step's dt, torque) of every published state up to the window's end.
 fn states(sampling: Sampling, period: f64) -> Vec<(f64, f64, f64)> {
     let file = scratch(&format!("aa-{sampling:?}")).join("r.mcap");
-    let mut c = NodeConfig::load(&root().join("launch_configs/node_default.toml")).expect("default config");
-    c.ros2.enabled = false;
-    c.zenoh.enabled = false;
-    c.record.enabled = true;
-    c.record.file = Some(file.clone());
+    let mut c = config("node_default.toml", Some(&file));
     c.plant.sampling = sampling;
     c.run.end_time = Some(WINDOW.1 + 1e-4);
     c.run.publish_period = period;

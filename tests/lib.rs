@@ -19,16 +19,21 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The paddle-loop node config (`launch_configs/node_paddle_loop.toml`, the cheap plant the
-/// tests drive), recording to `file` (or not at all), transports off.
-pub fn default_config(record: Option<&Path>) -> NodeConfig {
-    let path = root().join("launch_configs/node_paddle_loop.toml");
-    let mut c = NodeConfig::load(&path).expect("default config");
+/// The node config `launch_configs/<name>`, recording to `file` (or not at all), transports off.
+pub fn config(name: &str, record: Option<&Path>) -> NodeConfig {
+    let path = root().join("launch_configs").join(name);
+    let mut c = NodeConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
     c.ros2.enabled = false;
     c.zenoh.enabled = false;
     c.record.enabled = record.is_some();
     c.record.file = record.map(Path::to_path_buf);
     c
+}
+
+/// The paddle-loop node config (`launch_configs/node_paddle_loop.toml`, the cheap plant the
+/// tests drive), recording to `file` (or not at all), transports off.
+pub fn default_config(record: Option<&Path>) -> NodeConfig {
+    config("node_paddle_loop.toml", record)
 }
 
 /// A lockstep variant: the controller drives from t = 0, one state per control period.

@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 use std::future::Future;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
@@ -105,19 +105,9 @@ pub struct Prepared {
 /// Config, scene and I/O errors.
 pub fn prepare(config: NodeConfig) -> Result<Prepared> {
     let path = config.scene_path();
-    let mut scene_text = std::fs::read_to_string(&path).map_err(|e| NodeError::io(&path, e))?;
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let file = path.display().to_string();
-    let scene = if config.scene_set.is_empty() {
-        Scene::from_toml(&scene_text, &file, &base)?
-    } else {
-        // The scene as the node config amends it; the recording's metadata carries this text.
-        let mut table: toml::Table = toml::from_str(&scene_text).map_err(|e| NodeError::ConfigSyntax { file: file.clone(), message: e.to_string() })?;
-        let label = format!("{file} [with scene_set of {}]", config.file.display());
-        pumpsph_validation::study::apply_overrides(&mut table, &config.scene_set, &label)?;
-        scene_text = toml::to_string(&table).map_err(|e| NodeError::ConfigSyntax { file: label.clone(), message: e.to_string() })?;
-        Scene::from_table(&table, &label, &base)?
-    };
+    // The scene as the node config amends it; the recording's metadata carries this text.
+    let amended_by = format!("scene_set of {}", config.file.display());
+    let (scene, scene_text) = crate::tools::scene_with_overrides(&path, &config.scene_set, &amended_by)?;
     config.validate_against(&scene)?;
     let topics = topics::topics(
         &config.topics.namespace,

@@ -6,12 +6,10 @@
 //! `--set numerics.dp=0.006 --set 'bodies.1.profile.rpm=[[0.0, 0.0], [0.05, 1450.0]]'`.
 //! The overridden scene is checked like a scene file, and errors name the field.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use pumpsph_scene::batch::{run_scene, RunOptions};
-use pumpsph_scene::Scene;
-use pumpsph_validation::study::apply_overrides;
 
 use crate::error::{NodeError, Result};
 
@@ -51,19 +49,6 @@ pub fn parse_set(kv: &str, set: &mut toml::Table) -> Result<()> {
     Ok(())
 }
 
-/// The scene file with the overrides applied, checked.
-pub fn load_with_overrides(path: &Path, set: &toml::Table) -> Result<Scene> {
-    if set.is_empty() {
-        return Ok(Scene::load(path)?);
-    }
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| NodeError::io(path, e))?;
-    let mut table: toml::Table = toml::from_str(&text).map_err(|e| NodeError::ConfigSyntax { file: file.clone(), message: e.to_string() })?;
-    let label = format!("{file} [with --set]");
-    apply_overrides(&mut table, set, &label)?;
-    Ok(Scene::from_table(&table, &label, path.parent().unwrap_or(Path::new(".")))?)
-}
-
 /// Run the scene. Exit code 0 when it reached its end, 2 when the solver failed (the series,
 /// `failure.vtk` and `failure.txt` are in the output directory).
 ///
@@ -74,7 +59,7 @@ pub fn run(a: SimulateArgs) -> Result<i32> {
     for kv in &a.set {
         parse_set(kv, &mut set)?;
     }
-    let scene = load_with_overrides(&a.scene, &set)?;
+    let (scene, _) = super::scene_with_overrides(&a.scene, &set, "--set")?;
     let out_dir = a.out.unwrap_or_else(|| scene.output.dir.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.scene.name)));
     let opts = RunOptions { out_dir: out_dir.clone(), restart: a.restart, end_time: a.end_time };
     let res = run_scene(&scene, &opts, |p| {
