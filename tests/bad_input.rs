@@ -110,6 +110,7 @@ const CASES: &[Case] = &[
     Case { what: "a zero slew limit", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[plant]\nshaft = \"wheel\"\n[command]\nmax_rpm = 200\nslew_rpm_per_s = 0\n"), names: &["command.slew_rpm_per_s", "(0,"] },
     Case { what: "a recording cap of 10 bytes", input: Input::Node(node_with!("[record]\nmax_bytes = 10\n")), names: &["bad.toml", "record.max_bytes"] },
     Case { what: "a Zenoh endpoint without a protocol", input: Input::Node(node_with!("[zenoh]\nlisten = [\"localhost\"]\n")), names: &["bad.toml", "zenoh.listen"] },
+    Case { what: "a warm start from a missing checkpoint", input: Input::Node(node_with!("[run]\ninitial_state = \"no/such.ckpt\"\n")), names: &["bad.toml", "run.initial_state", "does not exist"] },
     Case { what: "a topic namespace without its slash", input: Input::Node(node_with!("[topics]\nnamespace = \"pump\"\n")), names: &["bad.toml", "topics.namespace"] },
 ];
 

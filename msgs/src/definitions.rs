@@ -14,7 +14,7 @@ const PRIMITIVES: &[&str] = &[
 ];
 
 /// `(type name, definition)` of every message type of this crate.
-fn table() -> [(&'static str, &'static str); 13] {
+fn table() -> [(&'static str, &'static str); 16] {
     fn entry<T: RosMessage>() -> (&'static str, &'static str) {
         (T::TYPE_NAME, T::DEFINITION)
     }
@@ -22,6 +22,7 @@ fn table() -> [(&'static str, &'static str); 13] {
         entry::<builtin_interfaces::Time>(),
         entry::<std_msgs::Header>(),
         entry::<std_msgs::Float64>(),
+        entry::<std_msgs::String>(),
         entry::<sensor_msgs::FluidPressure>(),
         entry::<geometry_msgs::Vector3>(),
         entry::<geometry_msgs::Wrench>(),
@@ -32,6 +33,8 @@ fn table() -> [(&'static str, &'static str); 13] {
         entry::<diagnostic_msgs::DiagnosticArray>(),
         entry::<pumpsph_msgs::FlowRate>(),
         entry::<pumpsph_msgs::PumpState>(),
+        entry::<pumpsph_msgs::PeriodStatistics>(),
+        entry::<pumpsph_msgs::PumpStateStats>(),
     ]
 }
 

@@ -81,3 +81,63 @@ impl PumpState {
     /// Health: the plant is stopped (request, end of run, or watchdog).
     pub const HEALTH_STOPPED: u8 = 3;
 }
+
+/// `pumpsph_msgs/msg/PeriodStatistics`: time-weighted statistics of one signal over the
+/// solver steps of a period (NaN when no step had a value).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PeriodStatistics {
+    /// Time-weighted mean.
+    pub mean: f64,
+    /// Time-weighted population standard deviation about the mean.
+    pub stddev: f64,
+    /// Smallest step value.
+    pub min: f64,
+    /// Largest step value.
+    pub max: f64,
+}
+ros_message!(
+    PeriodStatistics,
+    "pumpsph_msgs",
+    "PeriodStatistics",
+    "pumpsph_msgs/msg/PeriodStatistics.msg"
+);
+
+impl Default for PeriodStatistics {
+    fn default() -> Self {
+        Self { mean: f64::NAN, stddev: f64::NAN, min: f64::NAN, max: f64::NAN }
+    }
+}
+
+/// `pumpsph_msgs/msg/PumpStateStats`: the companion of [`PumpState`], statistics over every
+/// solver step of its period, and the period's wall time and real-time factor.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PumpStateStats {
+    /// Simulated time at the end of the period (the PumpState's stamp); the shaft frame.
+    pub header: Header,
+    /// s, simulated time the period covers.
+    pub period: f64,
+    /// Solver steps in the period (0 for the sample at t = 0).
+    pub steps: u32,
+    /// Pa, gauge, mean over the suction section.
+    pub suction_pressure: PeriodStatistics,
+    /// Pa, gauge, mean over the discharge section.
+    pub discharge_pressure: PeriodStatistics,
+    /// m^3/s through the discharge section.
+    pub flow_rate: PeriodStatistics,
+    /// N m, fluid on the impeller about the shaft axis.
+    pub shaft_torque: PeriodStatistics,
+    /// m.
+    pub head: PeriodStatistics,
+    /// W.
+    pub shaft_power: PeriodStatistics,
+    /// s, wall-clock time the period took (varies from run to run).
+    pub wall_time: f64,
+    /// -, simulated s per wall s over the period (varies from run to run).
+    pub real_time_factor: f64,
+}
+ros_message!(
+    PumpStateStats,
+    "pumpsph_msgs",
+    "PumpStateStats",
+    "pumpsph_msgs/msg/PumpStateStats.msg"
+);

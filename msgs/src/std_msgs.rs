@@ -11,7 +11,7 @@ pub struct Header {
     /// Time of the data (simulated time in pumpsph).
     pub stamp: Time,
     /// Frame the data is associated with.
-    pub frame_id: String,
+    pub frame_id: std::string::String,
 }
 ros_message!(
     Header,
@@ -31,4 +31,18 @@ ros_message!(
     "std_msgs",
     "Float64",
     "std_defs/std_msgs/msg/Float64.msg"
+);
+
+/// `std_msgs/msg/String`: one UTF-8 string (pumpsph's plant card, a JSON document, as
+/// `/robot_description` carries a robot's URDF).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct String {
+    /// The text.
+    pub data: std::string::String,
+}
+ros_message!(
+    String,
+    "std_msgs",
+    "String",
+    "std_defs/std_msgs/msg/String.msg"
 );

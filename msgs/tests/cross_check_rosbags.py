@@ -32,6 +32,8 @@ WORKSPACE = MSGS.parent
 OWN = {
     'pumpsph_msgs/msg/FlowRate': MSGS / 'ros/pumpsph_msgs/msg/FlowRate.msg',
     'pumpsph_msgs/msg/PumpState': MSGS / 'ros/pumpsph_msgs/msg/PumpState.msg',
+    'pumpsph_msgs/msg/PeriodStatistics': MSGS / 'ros/pumpsph_msgs/msg/PeriodStatistics.msg',
+    'pumpsph_msgs/msg/PumpStateStats': MSGS / 'ros/pumpsph_msgs/msg/PumpStateStats.msg',
 }
 
 
@@ -54,6 +56,10 @@ def samples(store):
     Wrench = t['geometry_msgs/msg/Wrench']
     KeyValue = t['diagnostic_msgs/msg/KeyValue']
     Status = t['diagnostic_msgs/msg/DiagnosticStatus']
+    Stats = t['pumpsph_msgs/msg/PeriodStatistics']
+
+    def stats(mean, stddev, lo, hi):
+        return Stats(mean=mean, stddev=stddev, min=lo, max=hi)
 
     time = Time(sec=12, nanosec=345_000_000)
     header = Header(stamp=time, frame_id='discharge_flange')
@@ -91,6 +97,18 @@ def samples(store):
             euler_shaft_power=1900.0, step=123_456_789_012, dt=1.0e-5,
             particle_count=250_000, particles_lost=7, health=1,
             health_message='7 particles lost — ünïcode ok')),
+        'String': ('std_msgs/msg/String', t['std_msgs/msg/String'](
+            data='{"scene": "pump_2d", "dp_m": 0.007, "note": "ünïcode"}')),
+        'PeriodStatistics': ('pumpsph_msgs/msg/PeriodStatistics', stats(-118.5, 12.25, -140.0, -97.75)),
+        'PumpStateStats': ('pumpsph_msgs/msg/PumpStateStats', t['pumpsph_msgs/msg/PumpStateStats'](
+            header=Header(stamp=time, frame_id='shaft'), period=0.01, steps=1830,
+            suction_pressure=stats(95_000.25, 2500.5, 90_000.0, 99_000.0),
+            discharge_pressure=stats(-118.5, 12.25, -140.0, -97.75),
+            flow_rate=stats(0.0125, 0.0005, 0.0115, 0.013),
+            shaft_torque=stats(-118.5, 12.25, -140.0, -97.75),
+            head=stats(33.5, 1.25, 31.0, 36.0),
+            shaft_power=stats(-118.5, 12.25, -140.0, -97.75),
+            wall_time=4.75, real_time_factor=0.002_105)),
     }
 
 

@@ -79,13 +79,14 @@ fn check_peer_dir(dir: &Path, sources: &[&str]) -> Vec<(String, usize)> {
 fn committed_peer_encodings_decode_to_the_samples() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/peer_cdr");
     let counts = check_peer_dir(&dir, &["le", "be", "rclpy"]);
-    // 13 types; rclpy lacks our own two (FlowRate, PumpState).
+    // 16 types; rclpy lacks our own four (FlowRate, PumpState, PeriodStatistics,
+    // PumpStateStats).
     assert_eq!(
         counts,
         [
-            ("le".to_string(), 13),
-            ("be".to_string(), 13),
-            ("rclpy".to_string(), 11)
+            ("le".to_string(), 16),
+            ("be".to_string(), 16),
+            ("rclpy".to_string(), 12)
         ],
         "missing sample files in {}",
         dir.display()

@@ -7,7 +7,7 @@ mod common;
 use pumpsph_msgs::builtin_interfaces::Time;
 use pumpsph_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use pumpsph_msgs::geometry_msgs::{Vector3, Wrench, WrenchStamped};
-use pumpsph_msgs::pumpsph_msgs::{FlowRate, PumpState};
+use pumpsph_msgs::pumpsph_msgs::{FlowRate, PeriodStatistics, PumpState, PumpStateStats};
 use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
 use pumpsph_msgs::std_msgs::{Float64, Header};
@@ -65,6 +65,9 @@ fn feed_all(payload: &[u8]) -> usize {
         check::<DiagnosticArray>(payload),
         check::<FlowRate>(payload),
         check::<PumpState>(payload),
+        check::<pumpsph_msgs::std_msgs::String>(payload),
+        check::<PeriodStatistics>(payload),
+        check::<PumpStateStats>(payload),
     ]
     .into_iter()
     .filter(|ok| *ok)

@@ -156,7 +156,7 @@ pub async fn execute(cli: Cli) -> Result<i32> {
             let prepared = run_loop::prepare(cfg)?;
             let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
             let rep = run_loop::run(prepared, &text, RunOptions { progress }, signals(), |_| {}).await?;
-            let steps = rep.last.step;
+            let steps = rep.last.step.saturating_sub(rep.start.1);
             println!(
                 "{}: {} samples, {} steps in {:.1} s wall ({:.0} steps/s), {} fluid particles, commands accepted/rejected {}/{}",
                 match &rep.stop {
@@ -175,10 +175,16 @@ pub async fn execute(cli: Cli) -> Result<i32> {
                 rep.commands.1
             );
             println!("last: {}", run_loop::summary_line(&rep.last));
-            let simulated = rep.last.time;
+            if let Some(card) = &rep.card {
+                for line in crate::plant_card::describe(card) {
+                    println!("{line}");
+                }
+            }
+            let simulated = rep.last.time - rep.start.0;
             println!(
-                "real-time factor {:.4} (simulated {simulated:.3} s in {:.1} s of wall time)",
+                "real-time factor {:.4} (simulated {simulated:.3} s from t = {:.3} s in {:.1} s of wall time)",
                 simulated / rep.wall_s.max(1e-9),
+                rep.start.0,
                 rep.wall_s
             );
             let mut fault = false;
@@ -186,7 +192,7 @@ pub async fn execute(cli: Cli) -> Result<i32> {
                 // The operating point over the run's last third, beside the catalogue's.
                 if let Ok(rec) = crate::reading::Recording::read_lenient(&r.path) {
                     let (rows, _) = crate::inspect::state_rows(&rec);
-                    let window = (simulated * 2.0 / 3.0, simulated);
+                    let window = (rep.start.0 + simulated * 2.0 / 3.0, rep.last.time);
                     let p = crate::inspect::performance(&rows, Some(window));
                     if p.samples >= 2 {
                         print!("{}", crate::inspect::operating_point_table(&p, catalogue.as_ref()));

@@ -106,6 +106,16 @@ impl Governor {
         }
     }
 
+    /// Continue from a warm plant turning at `rpm` at simulated time `t`: the applied speed
+    /// and the target start there (clamped to the limits), so nothing jumps; a scripted
+    /// profile takes over from its value at `t`.
+    pub fn warm_start(&mut self, rpm: f64, t: f64) {
+        let rpm = rpm.clamp(self.cfg.min_rpm, self.cfg.max_rpm);
+        self.applied = rpm;
+        self.target = rpm;
+        self.last_command_time = t;
+    }
+
     /// Validate `rpm`; pure (does not change the state).
     pub fn validate(&self, rpm: f64) -> Result<Accepted, Rejection> {
         if !rpm.is_finite() {

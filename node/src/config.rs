@@ -86,6 +86,36 @@ pub struct PlantConfig {
     /// The pump's catalogue point, printed beside the run's operating point at its end.
     #[serde(default)]
     pub catalogue: Option<CataloguePoint>,
+    /// The operating point this plant's committed study measured, for the plant card
+    /// (`/pump/plant_info`, [`crate::plant_card`]).
+    #[serde(default)]
+    pub fidelity: Option<Fidelity>,
+}
+
+/// The operating point a committed study measured for this plant (same scene, spacing,
+/// start-up and valve): the plant card reports it and its errors against the catalogue. The
+/// integration tests check every shipped config's values against the study's table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fidelity {
+    /// The study's table, relative to the repository root (e.g.
+    /// `docs/studies/pump_2d_default_plant.csv`).
+    pub study: String,
+    /// The run's row: its axis labels joined by " / ".
+    pub run: String,
+    /// The run's outcome as the study classed it (`completed`, or `degraded (...)` with the
+    /// check it failed).
+    pub outcome: String,
+    /// Averaging window (s) of the measurement.
+    pub window_s: [f64; 2],
+    /// Flow (m^3/h).
+    pub flow_m3h: f64,
+    /// Head (m).
+    pub head_m: f64,
+    /// Shaft power (kW).
+    pub shaft_power_kw: f64,
+    /// Efficiency (fraction).
+    pub efficiency: f64,
 }
 
 /// A pump's catalogue (duty) point at the plant's rated speed.
@@ -129,6 +159,7 @@ impl Default for PlantConfig {
             probes: None,
             sampling: Sampling::Mean,
             catalogue: None,
+            fidelity: None,
         }
     }
 }
@@ -232,6 +263,13 @@ pub struct RunConfig {
     /// also published at every control period boundary.
     #[serde(default = "default_publish_period")]
     pub publish_period: f64,
+    /// A solver checkpoint (`pumpsph simulate --set output.checkpoint_every=...`, relative to
+    /// this file) to start from instead of rest: a warm plant, at the checkpoint's simulated
+    /// time and shaft speed, so that a controller test skips the start-up. It must come from
+    /// the same scene (physics, numerics, bodies; the throttle may differ); `end_time` must
+    /// lie beyond its time.
+    #[serde(default)]
+    pub initial_state: Option<PathBuf>,
 }
 
 fn default_mode() -> RunMode {
@@ -259,6 +297,7 @@ impl Default for RunConfig {
             control_period: default_control_period(),
             lockstep_timeout_s: default_timeout(),
             publish_period: default_publish_period(),
+            initial_state: None,
         }
     }
 }
@@ -466,6 +505,12 @@ impl NodeConfig {
         base.join(&self.scene)
     }
 
+    /// The warm start's checkpoint (`run.initial_state`, relative to this file), if any.
+    pub fn initial_state_path(&self) -> Option<PathBuf> {
+        let base = self.file.parent().map(Path::to_path_buf).unwrap_or_default();
+        self.run.initial_state.as_ref().map(|p| base.join(p))
+    }
+
     fn checker(&self) -> String {
         self.file.display().to_string()
     }
@@ -491,6 +536,14 @@ impl NodeConfig {
             c.range("plant.catalogue.shaft_power_kw", cat.shaft_power_kw, 0.0, 1e6, true)?;
             c.range("plant.catalogue.efficiency", cat.efficiency, 0.0, 1.0, true)?;
         }
+        if let Some(f) = &p.fidelity {
+            c.range("plant.fidelity.flow_m3h", f.flow_m3h, -1e7, 1e7, false)?;
+            c.range("plant.fidelity.head_m", f.head_m, -1e5, 1e5, false)?;
+            c.range("plant.fidelity.shaft_power_kw", f.shaft_power_kw, -1e6, 1e6, false)?;
+            c.range("plant.fidelity.efficiency", f.efficiency, -10.0, 10.0, false)?;
+            c.range("plant.fidelity.window_s[0]", f.window_s[0], 0.0, f.window_s[1], false)?;
+            c.range("plant.fidelity.window_s[1]", f.window_s[1], f.window_s[0], 1e6, false)?;
+        }
         let k = &self.command;
         c.range("command.max_rpm", k.max_rpm, -1e6, 1e6, false)?;
         c.range("command.min_rpm", k.min_rpm, -1e6, k.max_rpm, false)
@@ -513,6 +566,11 @@ impl NodeConfig {
         c.range("run.control_period", r.control_period, 0.0, 1e3, true)?;
         c.range("run.lockstep_timeout_s", r.lockstep_timeout_s, 0.0, 1e6, true)?;
         c.range("run.publish_period", r.publish_period, 0.0, 1e3, true)?;
+        if let Some(path) = self.initial_state_path() {
+            if !path.is_file() {
+                return Err(c.err("run.initial_state", path.display(), "a pumpsph checkpoint file (relative to this config), which does not exist"));
+            }
+        }
         let ns = &self.topics.namespace;
         let ok_ns = ns.starts_with('/')
             && !ns.contains("//")

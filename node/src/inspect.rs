@@ -162,6 +162,42 @@ pub fn report(rec: &Recording, window: Option<(f64, f64)>) -> String {
             }
         }
     }
+    // The plant card (metadata record; else the latched topic's message), and the run summary.
+    let card_json = rec
+        .metadata
+        .get(crate::plant_card::PLANT_INFO_RECORD)
+        .and_then(|m| m.get("json").cloned())
+        .or_else(|| {
+            let ch = rec.channels.values().find(|c| c.topic.ends_with("/plant_info") && c.schema_name == "std_msgs/msg/String")?;
+            let m = rec.on(&ch.topic).next()?;
+            pumpsph_msgs::decode::<pumpsph_msgs::std_msgs::String>(&m.data).ok().map(|m| m.data)
+        });
+    match card_json.as_deref().map(serde_json::from_str::<serde_json::Value>) {
+        Some(Ok(card)) => {
+            for l in crate::plant_card::describe(&card) {
+                let _ = writeln!(s, "{l}");
+            }
+        }
+        Some(Err(e)) => {
+            let _ = writeln!(s, "plant card: unreadable JSON ({e})");
+        }
+        None => {
+            let _ = writeln!(s, "plant card: none in this recording");
+        }
+    }
+    if let Some(m) = rec.metadata.get(crate::plant_card::RUN_SUMMARY_RECORD) {
+        let g = |k: &str| m.get(k).map_or("?", String::as_str);
+        let _ = writeln!(
+            s,
+            "run: {} s simulated in {} s of wall time, {} steps, real-time factor {} ({} simulated s per wall hour), {}",
+            g("sim_time_s"),
+            g("wall_s"),
+            g("steps"),
+            g("real_time_factor"),
+            g("sim_s_per_wall_h"),
+            g("stop")
+        );
+    }
     let t_min = rec.messages.iter().map(|m| m.log_time).min().unwrap_or(0);
     let t_max = rec.messages.iter().map(|m| m.log_time).max().unwrap_or(0);
     let _ = writeln!(s, "messages: {}, time span: {:.4} s .. {:.4} s (simulated)", rec.messages.len(), t_min as f64 * 1e-9, t_max as f64 * 1e-9);

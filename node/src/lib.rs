@@ -18,6 +18,7 @@ pub mod inspect;
 pub mod logging;
 pub mod measure;
 pub mod plant;
+pub mod plant_card;
 pub mod reading;
 pub mod recorder;
 pub mod replay;

@@ -10,10 +10,10 @@
 use pumpsph_msgs::builtin_interfaces::Time;
 use pumpsph_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use pumpsph_msgs::geometry_msgs::{Vector3, Wrench, WrenchStamped};
-use pumpsph_msgs::pumpsph_msgs::{FlowRate, PumpState};
+use pumpsph_msgs::pumpsph_msgs::{FlowRate, PeriodStatistics, PumpState, PumpStateStats};
 use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
-use pumpsph_msgs::std_msgs::{Float64, Header};
+use pumpsph_msgs::std_msgs::{Float64, Header, String as RosString};
 use pumpsph_msgs::{encode, RosMessage};
 use pumpsph_core::measure::pump::{EulerGeometry, PumpReading};
 use pumpsph_core::measure::{Section, SectionValue};
@@ -41,6 +41,10 @@ pub enum SampleMessage {
     PumpState(PumpState),
     /// `diagnostic_msgs/msg/DiagnosticArray`.
     DiagnosticArray(DiagnosticArray),
+    /// `pumpsph_msgs/msg/PumpStateStats` (the period's statistics beside each PumpState).
+    PumpStateStats(PumpStateStats),
+    /// `std_msgs/msg/String` (the plant card, JSON).
+    String(RosString),
 }
 
 impl SampleMessage {
@@ -54,6 +58,8 @@ impl SampleMessage {
             Self::Float64(_) => Float64::TYPE_NAME,
             Self::PumpState(_) => PumpState::TYPE_NAME,
             Self::DiagnosticArray(_) => DiagnosticArray::TYPE_NAME,
+            Self::PumpStateStats(_) => PumpStateStats::TYPE_NAME,
+            Self::String(_) => RosString::TYPE_NAME,
         }
     }
 
@@ -68,6 +74,8 @@ impl SampleMessage {
             Self::Float64(m) => encode(m),
             Self::PumpState(m) => encode(m),
             Self::DiagnosticArray(m) => encode(m),
+            Self::PumpStateStats(m) => encode(m),
+            Self::String(m) => encode(m),
         }
     }
 }
@@ -238,6 +246,96 @@ impl PeriodMean {
     }
 }
 
+/// Time-weighted running statistics of one signal (West 1979's weighted update of the mean
+/// and the sum of squared deviations, stable for large means with small spreads, as a
+/// 300 kPa flange pressure ringing by a few kPa). Steps whose value is not finite are left
+/// out.
+#[derive(Clone, Copy, Debug)]
+pub struct WeightedStats {
+    weight: f64,
+    mean: f64,
+    m2: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Default for WeightedStats {
+    fn default() -> Self {
+        Self { weight: 0.0, mean: 0.0, m2: 0.0, min: f64::INFINITY, max: f64::NEG_INFINITY }
+    }
+}
+
+impl WeightedStats {
+    /// Add `x` with weight `w` (> 0).
+    pub fn add(&mut self, x: f64, w: f64) {
+        if !(x.is_finite() && w > 0.0 && w.is_finite()) {
+            return;
+        }
+        self.weight += w;
+        let d = x - self.mean;
+        self.mean += d * w / self.weight;
+        self.m2 += w * d * (x - self.mean);
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+    }
+
+    /// The statistics so far (all NaN before the first value).
+    pub fn get(&self) -> PeriodStatistics {
+        if self.weight <= 0.0 {
+            return PeriodStatistics::default();
+        }
+        PeriodStatistics { mean: self.mean, stddev: (self.m2.max(0.0) / self.weight).sqrt(), min: self.min, max: self.max }
+    }
+}
+
+/// The statistics of one publish period over every solver step in it: what
+/// `pumpsph_msgs/PumpStateStats` carries beside each sample.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PeriodStats {
+    steps: u32,
+    suction_pressure: WeightedStats,
+    discharge_pressure: WeightedStats,
+    flow_rate: WeightedStats,
+    shaft_torque: WeightedStats,
+    head: WeightedStats,
+    shaft_power: WeightedStats,
+}
+
+impl PeriodStats {
+    /// Add one step of length `dt` (s) with its performance `p`.
+    pub fn add(&mut self, p: &Performance, dt: f64) {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return;
+        }
+        self.steps = self.steps.saturating_add(1);
+        self.suction_pressure.add(p.p_suction, dt);
+        self.discharge_pressure.add(p.p_discharge, dt);
+        self.flow_rate.add(p.q_discharge, dt);
+        self.shaft_torque.add(p.torque, dt);
+        self.head.add(p.head, dt);
+        self.shaft_power.add(p.shaft_power, dt);
+    }
+
+    /// The period's message (stamped `time`, framed `frame`, covering `period` simulated s in
+    /// `wall` wall s), and a fresh period begun.
+    pub fn take(&mut self, time: f64, frame: &str, period: f64, wall: f64) -> PumpStateStats {
+        let s = std::mem::take(self);
+        PumpStateStats {
+            header: Header { stamp: Time::from_secs_f64(time), frame_id: frame.to_string() },
+            period,
+            steps: s.steps,
+            suction_pressure: s.suction_pressure.get(),
+            discharge_pressure: s.discharge_pressure.get(),
+            flow_rate: s.flow_rate.get(),
+            shaft_torque: s.shaft_torque.get(),
+            head: s.head.get(),
+            shaft_power: s.shaft_power.get(),
+            wall_time: wall,
+            real_time_factor: if wall > 0.0 { period / wall } else { f64::NAN },
+        }
+    }
+}
+
 /// The derived pump quantities.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Performance {
@@ -313,7 +411,13 @@ impl MeasurementSetup {
     }
 
     /// The messages of one sample, typed, in a fixed order (the publish order).
-    pub fn messages(&self, r: &Readings, perf: &Performance, diagnostics: Option<DiagnosticArray>) -> Vec<(TopicKind, SampleMessage)> {
+    pub fn messages(
+        &self,
+        r: &Readings,
+        perf: &Performance,
+        stats: Option<PumpStateStats>,
+        diagnostics: Option<DiagnosticArray>,
+    ) -> Vec<(TopicKind, SampleMessage)> {
         use SampleMessage as M;
         let stamp = Time::from_secs_f64(r.time);
         let header = |frame: &str| Header { stamp, frame_id: frame.to_string() };
@@ -358,6 +462,9 @@ impl MeasurementSetup {
             health_message: r.health.1.clone(),
         };
         out.push((TopicKind::State, M::PumpState(state)));
+        if let Some(st) = stats {
+            out.push((TopicKind::StateStats, M::PumpStateStats(st)));
+        }
         if let Some(d) = diagnostics {
             out.push((TopicKind::Diagnostics, M::DiagnosticArray(d)));
         }
@@ -434,16 +541,17 @@ mod tests {
         assert!(p.euler_power.is_nan());
         // A probe publishes its gauge pressure, framed by its name; one without a reading none.
         let g = MeasurementSetup { gauge_reference: 500.0, ..g };
-        let msgs = g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, None);
+        let msgs = g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, None, None);
         let (_, tap) = msgs.iter().find(|(k, _)| *k == TopicKind::ProbePressure(0)).expect("probe message");
         let SampleMessage::FluidPressure(tap) = tap else { panic!("probe message {tap:?}") };
         assert_eq!((tap.fluid_pressure, tap.header.frame_id.as_str()), (1000.0, "tap"));
-        assert!(!g.messages(&r, &p, None).iter().any(|(k, _)| matches!(k, TopicKind::ProbePressure(_))));
+        assert!(!g.messages(&r, &p, None, None).iter().any(|(k, _)| matches!(k, TopicKind::ProbePressure(_))));
         // Every message goes to a topic of its own type, and encodes to what decodes back.
         let names = [String::from("tap")];
         let topics = crate::topics::topics("/pump", g.suction.is_some(), g.discharge.is_some(), g.shaft.is_some(), &names);
         let diag = diagnostics(r.time, "pumpsph", &[(DiagnosticStatus::WARN, "m".into(), Vec::new())]);
-        for (kind, m) in g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, Some(diag)) {
+        let stats = PeriodStats::default().take(r.time, "wheel", 0.01, 0.5);
+        for (kind, m) in g.messages(&Readings { probes: vec![1500.0], ..r.clone() }, &p, Some(stats), Some(diag)) {
             let topic = topics.iter().find(|t| t.kind == kind).unwrap_or_else(|| panic!("no topic for {kind:?}"));
             assert_eq!(m.type_name(), topic.ty.full_name, "{kind:?}");
             if let SampleMessage::PumpState(_) = &m {
@@ -454,6 +562,37 @@ mod tests {
         }
         let r0 = Readings { rpm: 0.0, ..r };
         assert!(g.performance(&r0).efficiency.is_nan());
+    }
+
+    #[test]
+    fn period_statistics_are_time_weighted() {
+        // Two steps: 1 at 10 for 3 ms, 1 at 20 for 1 ms: mean 12.5, variance
+        // (3 x 2.5^2 + 1 x 7.5^2) / 4 = 18.75.
+        let mut s = WeightedStats::default();
+        assert!(s.get().mean.is_nan());
+        s.add(10.0, 0.003);
+        s.add(f64::NAN, 0.001);
+        s.add(20.0, 0.001);
+        let g = s.get();
+        assert!((g.mean - 12.5).abs() < 1e-12 && (g.stddev - 18.75f64.sqrt()).abs() < 1e-12, "{g:?}");
+        assert_eq!((g.min, g.max), (10.0, 20.0));
+        // A large mean with a small spread keeps its spread.
+        let mut s = WeightedStats::default();
+        for k in 0..1000 {
+            s.add(3.0e5 + if k % 2 == 0 { 1.0 } else { -1.0 }, 5e-6);
+        }
+        assert!((s.get().stddev - 1.0).abs() < 1e-6, "{:?}", s.get());
+        // A period's message: steps counted, its real-time factor the period over the wall.
+        let mut p = PeriodStats::default();
+        let perf = Performance { torque: -100.0, head: f64::NAN, ..Default::default() };
+        p.add(&perf, 0.004);
+        p.add(&Performance { torque: -120.0, ..perf }, 0.006);
+        let m = p.take(0.5, "shaft", 0.01, 2.0);
+        assert_eq!(m.steps, 2);
+        assert!((m.shaft_torque.mean + 112.0).abs() < 1e-12);
+        assert!((m.real_time_factor - 0.005).abs() < 1e-15);
+        assert!(m.head.mean.is_nan(), "NaN heads are left out");
+        assert_eq!(p.take(0.5, "shaft", 0.0, 0.0).steps, 0, "a fresh period");
     }
 
     #[test]

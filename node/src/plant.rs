@@ -23,7 +23,8 @@ use pumpsph_core::SolverError;
 use crate::command::{Accepted, Governor, GovernorEvent, Rejection};
 use crate::config::{NodeConfig, RunMode, Sampling, WatchdogAction};
 use crate::error::NodeError;
-use crate::measure::{diagnostics, MeasurementSetup, PeriodMean, Performance, Readings, SampleMessage};
+use crate::measure::{diagnostics, MeasurementSetup, PeriodMean, PeriodStats, Performance, Readings, SampleMessage};
+use crate::plant_card::BuiltFacts;
 use crate::topics::TopicKind;
 
 /// Capacity of the command channel into the plant.
@@ -134,13 +135,8 @@ pub struct Summary {
 /// Output of the plant.
 #[derive(Debug)]
 pub enum PlantEvent {
-    /// Built and ready: particle counts.
-    Started {
-        /// Fluid particles.
-        fluid: usize,
-        /// Boundary particles.
-        boundary: usize,
-    },
+    /// Built and ready: particle counts, setup and first time step (for the plant card).
+    Started(BuiltFacts),
     /// A received command and what was done with it, at simulated `time`.
     Command {
         /// Simulated time at which it takes effect.
@@ -233,6 +229,10 @@ struct Plant {
     last_good: Option<Readings>,
     /// The running mean of the current sample period ([`Sampling::Mean`]).
     period: PeriodMean,
+    /// The statistics of the current sample period over its steps (both samplings).
+    stats: PeriodStats,
+    /// Simulated time of the last sample.
+    last_sample_time: f64,
 }
 
 /// Events and samples cannot be sent: the consumer is gone. Stop quietly.
@@ -246,7 +246,18 @@ impl Plant {
         stop: Arc<AtomicBool>,
     ) -> Result<Self, SolverError> {
         let PlantSpec { scene, config, end_time } = spec;
-        let sim = pumpsph_scene::build(&scene)?;
+        let mut sim = pumpsph_scene::build(&scene)?;
+        if let Some(path) = config.initial_state_path() {
+            let bytes = std::fs::read(&path).map_err(|e| SolverError::InvalidArgument(format!("run.initial_state {}: {e}", path.display())))?;
+            sim.read_checkpoint(&bytes, &path)?;
+            if sim.time() >= end_time {
+                return Err(SolverError::InvalidArgument(format!(
+                    "run.initial_state {} is at t = {} s, at or after the end time {end_time} s: set run.end_time beyond it",
+                    path.display(),
+                    sim.time()
+                )));
+            }
+        }
         let dims = scene.scene.dimensions;
         let find = |n: &Option<String>| n.as_ref().and_then(|n| scene.sections.iter().find(|s| &s.name == n).cloned());
         let suction = find(&config.plant.suction);
@@ -276,10 +287,17 @@ impl Plant {
             .filter(|b| Some(&b.name) != config.plant.shaft.as_ref())
             .filter_map(|b| Some((sim.body_id(&b.name)?, b.profile.clone()?)))
             .collect();
+        let mut governor = Governor::new(config.command.clone(), profile);
+        if config.run.initial_state.is_some() {
+            if let Some(b) = shaft.and_then(|id| sim.bodies().get(id)) {
+                governor.warm_start(b.rpm(), sim.time());
+            }
+        }
+        let t0 = sim.time();
         Ok(Self {
             sim,
             geometry,
-            governor: Governor::new(config.command.clone(), profile),
+            governor,
             shaft,
             scripted,
             shaft_velocity,
@@ -293,6 +311,8 @@ impl Plant {
             health: (PumpState::HEALTH_OK, String::new()),
             last_good: None,
             period: PeriodMean::default(),
+            stats: PeriodStats::default(),
+            last_sample_time: t0,
             input_closed: false,
             last_wall: Instant::now(),
             last_step: 0,
@@ -435,9 +455,13 @@ impl Plant {
         } else {
             Some(diagnostics(r.time, &self.node_name, &std::mem::take(&mut self.pending)))
         };
-        let messages = self.geometry.messages(&r, &perf, diag);
         let now = Instant::now();
         let wall = now.duration_since(self.last_wall).as_secs_f64();
+        let period = r.time - self.last_sample_time;
+        self.last_sample_time = r.time;
+        let frame = self.geometry.shaft.clone().unwrap_or_default();
+        let stats = self.stats.take(r.time, &frame, period, wall);
+        let messages = self.geometry.messages(&r, &perf, Some(stats), diag);
         let steps = r.step - self.last_step;
         self.last_wall = now;
         self.last_step = r.step;
@@ -484,16 +508,27 @@ impl Plant {
     }
 
     fn run_inner(&mut self) -> Result<StopReason, Disconnected> {
-        self.send(PlantEvent::Started { fluid: self.sim.fluid_count(), boundary: self.sim.boundary_count() })?;
+        self.send(PlantEvent::Started(BuiltFacts {
+            dim: self.sim.dim(),
+            setup: self.sim.setup().clone(),
+            start_time: self.sim.time(),
+            start_rpm: self.governor.applied(),
+            start_step: self.sim.step_count(),
+            fluid: self.sim.fluid_count(),
+            boundary: self.sim.boundary_count(),
+            dt: self.sim.dt(),
+        }))?;
         let mode = self.cfg.run.mode;
         let pp = self.cfg.run.publish_period;
         let cp = self.cfg.run.control_period;
         let eps = 1e-12;
         let wall0 = Instant::now();
-        // t = 0: initial state, then (lockstep) the controller's first command.
+        // The initial state (t = 0, or a warm start's time), then (lockstep) the controller's
+        // first command.
         self.sample()?;
-        let mut next_publish = pp;
-        let mut next_control = cp;
+        let t0 = self.sim.time();
+        let mut next_publish = ((t0 / pp + 1e-9).floor() + 1.0) * pp;
+        let mut next_control = ((t0 / cp + 1e-9).floor() + 1.0) * cp;
         if mode == RunMode::Lockstep {
             if let Some(r) = self.wait_for_controller()? {
                 return self.finish(r);
@@ -514,8 +549,11 @@ impl Plant {
                 Ok(i) => i,
                 Err(e) => return self.finish(StopReason::Failed(e)),
             };
+            // Every step's reading enters the period's statistics, and its mean when sampling
+            // is "mean".
+            let r = self.readings();
+            self.stats.add(&self.geometry.performance(&r), info.dt);
             if self.cfg.plant.sampling == Sampling::Mean {
-                let r = self.readings();
                 self.period.add(&r, info.dt);
             }
             let t = info.time;

@@ -107,15 +107,17 @@ fn register(w: &mut mcap::Writer<QuotaFile>, topic: &Topic) -> mcap::McapResult<
     // rosbag2's offered-QoS YAML (enum values as integers: history 1 = keep_last,
     // reliability 1 = reliable / 2 = best_effort, durability 2 = volatile, liveliness 1 =
     // automatic; durations "infinite").
-    let (reliability, depth) = match topic.qos {
-        crate::topics::Reliability::BestEffort => (2, 1),
-        crate::topics::Reliability::Reliable { depth } => (1, depth),
+    // durability 1 = transient_local.
+    let (reliability, depth, durability) = match topic.qos {
+        crate::topics::Reliability::BestEffort => (2, 1, 2),
+        crate::topics::Reliability::Reliable { depth } => (1, depth, 2),
+        crate::topics::Reliability::Latched => (1, 1, 1),
     };
     let inf = "\n    sec: 2147483647\n    nsec: 4294967295";
     meta.insert(
         "offered_qos_profiles".to_string(),
         format!(
-            "- history: 1\n  depth: {depth}\n  reliability: {reliability}\n  durability: 2\n  deadline:{inf}\n  lifespan:{inf}\n  liveliness: 1\n  liveliness_lease_duration:{inf}\n  avoid_ros_namespace_conventions: false"
+            "- history: 1\n  depth: {depth}\n  reliability: {reliability}\n  durability: {durability}\n  deadline:{inf}\n  lifespan:{inf}\n  liveliness: 1\n  liveliness_lease_duration:{inf}\n  avoid_ros_namespace_conventions: false"
         ),
     );
     w.add_channel(schema, &topic.name, "cdr", &meta)
@@ -197,6 +199,15 @@ impl Recorder {
                 self.dropped += 1;
                 self.on_fault(chain(&e));
             }
+        }
+    }
+
+    /// Write a metadata record and close the chunk, so that a hard kill keeps it.
+    pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) {
+        let Some(w) = self.writer.as_mut() else { return };
+        match w.write_metadata(&mcap::records::Metadata { name: name.to_string(), metadata: entries }) {
+            Ok(()) => self.checkpoint(),
+            Err(e) => self.on_fault(chain(&e)),
         }
     }
 
@@ -320,6 +331,13 @@ pub enum RecordItem {
     },
     /// Close the current chunk (see [`Recorder::checkpoint`]).
     Checkpoint,
+    /// A metadata record (`name`, entries), written at once and made durable.
+    Metadata {
+        /// Record name.
+        name: String,
+        /// Entries.
+        entries: BTreeMap<String, String>,
+    },
 }
 
 /// Run `recorder` on its own thread until the sender closes; returns its report.
@@ -334,6 +352,7 @@ pub fn spawn(
                 match item {
                     RecordItem::Message { topic, time_ns, payload } => recorder.write(&topic, time_ns, &payload),
                     RecordItem::Checkpoint => recorder.checkpoint(),
+                    RecordItem::Metadata { name, entries } => recorder.metadata(&name, entries),
                 }
             }
             recorder.finish()

@@ -15,7 +15,9 @@ use pumpsph_scene::Scene;
 
 use crate::config::{NodeConfig, RunMode};
 use crate::error::{NodeError, Result};
+use crate::measure::SampleMessage;
 use crate::plant::{self, PlantEvent, PlantSpec, SpeedCommand, StopReason, Summary};
+use crate::plant_card;
 use crate::recorder::{self, RecordItem, Recorder, RecorderOptions, RecordingReport};
 use crate::topics::{self, Direction, Topic, TopicKind};
 use crate::transport::{CommandSink, Ros2Transport, ZenohTransport};
@@ -78,6 +80,10 @@ pub struct RunReport {
     pub wall_s: f64,
     /// Fluid particles.
     pub fluid: usize,
+    /// Simulated time and solver steps at the start (0 from rest; a warm start's).
+    pub start: (f64, u64),
+    /// The plant card, once the plant was built.
+    pub card: Option<serde_json::Value>,
 }
 
 impl RunReport {
@@ -236,6 +242,7 @@ pub async fn run(
     };
     let names: BTreeMap<TopicKind, String> = prepared.topics.iter().map(|t| (t.kind, t.name.clone())).collect();
     let command_topic = topics::command_topic(&cfg.topics.namespace);
+    let card_scene = prepared.scene.clone();
     let mut handle = plant::spawn(PlantSpec { scene: prepared.scene, config: cfg.clone(), end_time })?;
     let sink = CommandSink::new(handle.input.clone());
     let zenoh = if cfg.zenoh.enabled { Some(ZenohTransport::start(&cfg.zenoh, &prepared.topics, sink.clone()).await?) } else { None };
@@ -257,6 +264,8 @@ pub async fn run(
     let mut commands = (0u64, 0u64);
     let mut last = Summary::default();
     let mut fluid = 0;
+    let mut start = (0.0, 0u64);
+    let mut card_seen = None;
     let flush_every = cfg.record.flush_every_s;
     let mut next_checkpoint = flush_every;
     let mut shutdown = std::pin::pin!(shutdown);
@@ -283,9 +292,33 @@ pub async fn run(
         };
         let Some(ev) = ev else { break StopReason::Failed(pumpsph_core::SolverError::InvalidArgument("plant thread ended without a report".into())) };
         match ev {
-            PlantEvent::Started { fluid: f, boundary } => {
-                fluid = f;
-                tracing::info!("plant ready: {f} fluid + {boundary} boundary particles, end time {end_time} s, mode {:?}", cfg.run.mode);
+            PlantEvent::Started(facts) => {
+                fluid = facts.fluid;
+                start = (facts.start_time, facts.start_step);
+                tracing::info!(
+                    "plant ready: {} fluid + {} boundary particles, end time {end_time} s, mode {:?}",
+                    facts.fluid,
+                    facts.boundary,
+                    cfg.run.mode
+                );
+                // The plant card: latched on both transports, a metadata record and a message
+                // at t = 0 in the recording.
+                let card = plant_card::card(&cfg, &card_scene, &facts);
+                for line in plant_card::describe(&card) {
+                    tracing::debug!("{line}");
+                }
+                let payload = SampleMessage::String(pumpsph_msgs::std_msgs::String { data: card.to_string() }).encode();
+                if let Some(topic) = names.get(&TopicKind::PlantInfo) {
+                    if let Some(z) = &zenoh {
+                        z.publish(topic, &payload).await;
+                    }
+                    if let Some(r) = &ros2 {
+                        r.publish(topic, &payload).await;
+                    }
+                    record(RecordItem::Message { topic: topic.clone(), time_ns: 0, payload }).await;
+                }
+                record(RecordItem::Metadata { name: plant_card::PLANT_INFO_RECORD.into(), entries: plant_card::metadata_entries(&card) }).await;
+                card_seen = Some(card);
             }
             PlantEvent::Command { time, command, outcome } => {
                 match &outcome {
@@ -331,6 +364,11 @@ pub async fn run(
     };
     // Up to the plant's stop: closing the transports lingers (see `Ros2Transport::close`).
     let wall_s = wall0.elapsed().as_secs_f64();
+    record(RecordItem::Metadata {
+        name: plant_card::RUN_SUMMARY_RECORD.into(),
+        entries: plant_card::run_summary(wall_s, last.time - start.0, last.step.saturating_sub(start.1), &stop_label(&stop)),
+    })
+    .await;
     if let Some(b) = &bar {
         b.finish_with_message(summary_line(&last));
     }
@@ -357,7 +395,18 @@ pub async fn run(
         None => None,
     };
     let _ = tokio::task::spawn_blocking(move || handle.thread.join()).await;
-    Ok(RunReport { stop, recording, samples, commands, last, wall_s, fluid })
+    Ok(RunReport { stop, recording, samples, commands, last, wall_s, fluid, start, card: card_seen })
+}
+
+/// A short label of why the plant stopped (the run summary record's `stop`).
+pub fn stop_label(s: &StopReason) -> String {
+    match s {
+        StopReason::EndTime => "end time".into(),
+        StopReason::Requested => "stopped on request".into(),
+        StopReason::Failed(e) => format!("solver failure: {e}"),
+        StopReason::LockstepTimeout(e) => format!("lockstep timeout: {e}"),
+        StopReason::InputClosed => "command input closed".into(),
+    }
 }
 
 /// Topics of a plant that a replay can publish (all outgoing ones).

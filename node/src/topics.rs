@@ -15,6 +15,10 @@ pub enum Reliability {
     },
     /// Best effort, volatile, keep-last 1 (the ROS convention for `/clock`).
     BestEffort,
+    /// Latched: reliable, transient-local, keep-last 1, as `/robot_description`: a
+    /// subscriber that joins later still receives the last message (on Zenoh a `get` on the
+    /// key answers with it).
+    Latched,
 }
 
 /// The type of a topic: ROS 2 names and the MCAP schema.
@@ -72,6 +76,11 @@ pub enum TopicKind {
     Clock,
     /// Aggregated `pumpsph_msgs/PumpState`.
     State,
+    /// `pumpsph_msgs/PumpStateStats`: each period's statistics over its steps, and the live
+    /// real-time factor.
+    StateStats,
+    /// The plant card, `std_msgs/String` holding a JSON document, latched.
+    PlantInfo,
     /// Suction flange pressure, `sensor_msgs/FluidPressure`, Pa gauge.
     SuctionPressure,
     /// Discharge flange pressure, `sensor_msgs/FluidPressure`, Pa gauge.
@@ -94,7 +103,8 @@ pub enum TopicKind {
     ProbePressure(u16),
 }
 
-/// The topics of a plant: `/clock`, state, diagnostics and the command always; the flange and
+/// The topics of a plant: `/clock`, state, its statistics, the plant card, diagnostics and
+/// the command always; the flange and
 /// shaft topics only when the config maps the scene object they measure; one pressure topic per
 /// published probe (`probes`: their names, in order).
 pub fn topics(namespace: &str, has_suction: bool, has_discharge: bool, has_shaft: bool, probes: &[String]) -> Vec<Topic> {
@@ -110,6 +120,8 @@ pub fn topics(namespace: &str, has_suction: bool, has_discharge: bool, has_shaft
     let mut v = vec![
         t(TopicKind::Clock, "", TopicType::of::<rosgraph_msgs::Clock>(), Reliability::BestEffort, Direction::Out),
         t(TopicKind::State, "state", TopicType::of::<pm::PumpState>(), reliable, Direction::Out),
+        t(TopicKind::StateStats, "state/stats", TopicType::of::<pm::PumpStateStats>(), reliable, Direction::Out),
+        t(TopicKind::PlantInfo, "plant_info", TopicType::of::<std_msgs::String>(), Reliability::Latched, Direction::Out),
     ];
     if has_suction {
         v.push(t(TopicKind::SuctionPressure, "suction/pressure", TopicType::of::<sensor_msgs::FluidPressure>(), reliable, Direction::Out));
@@ -169,16 +181,17 @@ mod tests {
     #[test]
     fn topic_table_follows_the_mapping() {
         let all = topics("/pump", true, true, true, &[]);
-        assert_eq!(all.len(), 10);
+        assert_eq!(all.len(), 12);
         let taps = topics("/pump/", false, false, false, &["eye_0".into(), "exit_022".into()]);
-        assert_eq!(taps.len(), 6);
+        assert_eq!(taps.len(), 8);
         assert!(taps.iter().any(|t| t.name == "/pump/probes/exit_022/pressure" && t.kind == TopicKind::ProbePressure(1)));
         let names = probe_names("/pump", taps.iter().map(|t| t.name.as_str()));
         assert_eq!(names, ["exit_022", "eye_0"], "sorted");
         assert!(all.iter().any(|t| t.name == "/clock" && t.qos == Reliability::BestEffort));
         assert!(all.iter().any(|t| t.name == "/pump/cmd/speed_rpm" && t.direction == Direction::In));
         let bare = topics("/pump", false, false, false, &[]);
-        assert_eq!(bare.len(), 4);
+        assert_eq!(bare.len(), 6);
+        assert!(bare.iter().any(|t| t.name == "/pump/plant_info" && t.qos == Reliability::Latched));
         assert_eq!(TopicType::of::<sensor_msgs::FluidPressure>().name, "FluidPressure");
         assert_eq!(zenoh_key("", "/pump/state"), "pump/state");
         assert_eq!(zenoh_key("sim1", "/clock"), "sim1/clock");

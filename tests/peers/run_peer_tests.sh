@@ -39,6 +39,23 @@ if timeout 150 "$PY" tests/peers/zenoh_listener.py --samples 12; then r=0; else 
 wait_node $NODE zenoh 60; n=$?
 [ $r -eq 0 ] && [ $n -eq 0 ] && pass "zenoh peer" || { fail "zenoh peer (peer $r, node $n)"; tail -5 "$OUT/node_zenoh.log"; }
 
+# 2b. The closed loops (README, "Closed loop"): a PI controller holds the discharge flow at
+#     100 m3/h by commanding the speed of the warm 2D pump (7 mm, from 1000 rpm at 0.2 s),
+#     over ROS 2 (rclpy, needs our pumpsph_msgs: with PUMPSPH_PEER_CUSTOM=1) and over Zenoh.
+#     Each must end within 5 % of the set point with every command inside the node's limits.
+if [ "${PUMPSPH_PEER_CUSTOM:-0}" = "1" ]; then
+  "$BIN" run launch_configs/node_pump_2d_control.toml --ros2 --quiet --end-time 0.35 --record-file "$OUT/pi_ros2.mcap" > "$OUT/node_pi_ros2.log" 2>&1 &
+  NODE=$!
+  if (cd tests/peers && timeout 400 "$PY" flow_controller_rclpy.py --setpoint 100 --check-window 0.05); then r=0; else r=1; fi
+  wait_node $NODE "rclpy flow loop" 60; n=$?
+  [ $r -eq 0 ] && [ $n -eq 0 ] && pass "closed loop over ROS 2 (rclpy PI, flow within 5 %)" || { fail "closed loop over ROS 2 (peer $r, node $n)"; tail -5 "$OUT/node_pi_ros2.log"; }
+fi
+"$BIN" run launch_configs/node_pump_2d_control.toml --quiet --end-time 0.35 --record-file "$OUT/pi_zenoh.mcap" > "$OUT/node_pi_zenoh.log" 2>&1 &
+NODE=$!
+if (cd tests/peers && timeout 400 "$PY" flow_controller_zenoh.py --setpoint 100 --check-window 0.05); then r=0; else r=1; fi
+wait_node $NODE "zenoh flow loop" 60; n=$?
+[ $r -eq 0 ] && [ $n -eq 0 ] && pass "closed loop over Zenoh (PI, flow within 5 %)" || { fail "closed loop over Zenoh (peer $r, node $n)"; tail -5 "$OUT/node_pi_zenoh.log"; }
+
 # 3. A run stopped by SIGINT once under way (waits for the "plant ready" log line).
 "$BIN" run --end-time 60 --quiet --record-file "$OUT/sigint.mcap" > "$OUT/node_sigint.log" 2>&1 &
 NODE=$!
@@ -59,7 +76,7 @@ sed -e "s|^scene = \"\([^\"]*\)\"|scene = \"$ROOT/launch_configs/\1\"|" -e "s|^r
 
 # 6. Every recording (and the committed reference) read by mcap-ros2-support and rosbags (the
 #    rosbag2 directory through its metadata.yaml).
-if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" "$OUT/bag" recordings/reference/paddle_loop_2d.mcap; then
+if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" "$OUT/bag" recordings/reference/paddle_loop_2d.mcap --card "$OUT/zenoh.mcap" --card "$OUT/pi_zenoh.mcap"; then
   pass "recordings read by mcap + rosbags"
 else
   fail "recordings read by mcap + rosbags"

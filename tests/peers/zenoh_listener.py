@@ -33,6 +33,7 @@ def main():
         "pump/shaft/wrench": "geometry_msgs/msg/WrenchStamped",
         "pump/shaft/speed_rpm": "std_msgs/msg/Float64",
         "pump/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+        "pump/state/stats": "pumpsph_msgs/msg/PumpStateStats",
     }
     counts = {k: 0 for k in types}
     errors = []

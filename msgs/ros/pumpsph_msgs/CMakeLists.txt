@@ -7,7 +7,9 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FlowRate.msg"
+  "msg/PeriodStatistics.msg"
   "msg/PumpState.msg"
+  "msg/PumpStateStats.msg"
   DEPENDENCIES std_msgs
 )
 

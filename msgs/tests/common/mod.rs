@@ -5,10 +5,10 @@
 use pumpsph_msgs::builtin_interfaces::Time;
 use pumpsph_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use pumpsph_msgs::geometry_msgs::{Vector3, Wrench, WrenchStamped};
-use pumpsph_msgs::pumpsph_msgs::{FlowRate, PumpState};
+use pumpsph_msgs::pumpsph_msgs::{FlowRate, PeriodStatistics, PumpState, PumpStateStats};
 use pumpsph_msgs::rosgraph_msgs::Clock;
 use pumpsph_msgs::sensor_msgs::FluidPressure;
-use pumpsph_msgs::std_msgs::{Float64, Header};
+use pumpsph_msgs::std_msgs::{Float64, Header, String as RosString};
 
 pub fn time() -> Time {
     Time {
@@ -131,6 +131,52 @@ pub fn pump_state() -> PumpState {
         health_message: "7 particles lost — ünïcode ok".into(),
     }
 }
+pub fn string() -> RosString {
+    RosString {
+        data: "{\"scene\": \"pump_2d\", \"dp_m\": 0.007, \"note\": \"ünïcode\"}".into(),
+    }
+}
+pub fn period_statistics() -> PeriodStatistics {
+    PeriodStatistics {
+        mean: -118.5,
+        stddev: 12.25,
+        min: -140.0,
+        max: -97.75,
+    }
+}
+pub fn pump_state_stats() -> PumpStateStats {
+    PumpStateStats {
+        header: Header {
+            stamp: time(),
+            frame_id: "shaft".into(),
+        },
+        period: 0.01,
+        steps: 1830,
+        suction_pressure: PeriodStatistics {
+            mean: 95_000.25,
+            stddev: 2500.5,
+            min: 90_000.0,
+            max: 99_000.0,
+        },
+        discharge_pressure: period_statistics(),
+        flow_rate: PeriodStatistics {
+            mean: 0.0125,
+            stddev: 0.0005,
+            min: 0.0115,
+            max: 0.013,
+        },
+        shaft_torque: period_statistics(),
+        head: PeriodStatistics {
+            mean: 33.5,
+            stddev: 1.25,
+            min: 31.0,
+            max: 36.0,
+        },
+        shaft_power: period_statistics(),
+        wall_time: 4.75,
+        real_time_factor: 0.002_105,
+    }
+}
 
 /// Calls `$f!(name, value)` for every sample of every type.
 #[macro_export]
@@ -149,5 +195,8 @@ macro_rules! for_each_sample {
         $f!("DiagnosticArray", common::diagnostic_array());
         $f!("FlowRate", common::flow_rate());
         $f!("PumpState", common::pump_state());
+        $f!("String", common::string());
+        $f!("PeriodStatistics", common::period_statistics());
+        $f!("PumpStateStats", common::pump_state_stats());
     };
 }

@@ -8,7 +8,8 @@
 //! - QoS per topic from [`crate::topics`]: state and measurements reliable, volatile,
 //!   keep-last 10 (matches rclpy's default subscriber); `/clock` best effort keep-last 1; the
 //!   speed command subscription reliable keep-last 10 (a best-effort rclpy publisher would not
-//!   match it; rclpy's default publisher does).
+//!   match it; rclpy's default publisher does); the plant card `/pump/plant_info` reliable,
+//!   transient-local, keep-last 1 (a late subscriber with transient-local durability gets it).
 //! - Outgoing: the CDR bytes that the run loop encoded once for every consumer are published
 //!   unchanged (see [`RawCdr`]), so DDS peers receive exactly what Zenoh peers receive and what
 //!   is recorded, and replay republishes recorded bytes through the same publishers.
@@ -23,7 +24,7 @@ use std::net::Ipv4Addr;
 use futures::StreamExt;
 use pumpsph_msgs::std_msgs::Float64;
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, Subscription};
-use ros2_client::qos::{History, QosProfile};
+use ros2_client::qos::{Durability, History, QosProfile};
 use serde::ser::SerializeTuple;
 
 use crate::config::Ros2Config;
@@ -63,6 +64,9 @@ pub fn qos(r: Reliability) -> QosProfile {
             QosProfile::publisher_default().history(History::KeepLast { depth: usize::try_from(depth).unwrap_or(10) })
         }
         Reliability::BestEffort => QosProfile::subscription_default(),
+        Reliability::Latched => {
+            QosProfile::publisher_default().history(History::KeepLast { depth: 1 }).durability(Durability::TransientLocal)
+        }
     }
 }
 

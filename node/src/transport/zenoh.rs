@@ -2,9 +2,14 @@
 //! leading '/' (after an optional prefix), payload = CDR bytes including the 4-byte
 //! encapsulation header. Peer mode, multicast scouting off by default, endpoints from config.
 //! Received speed commands are decoded here ([`SpeedCommand::decode`]), in the subscriber's
-//! callback.
+//! callback. A latched topic (the plant card) is also a queryable: a `get` on its key answers
+//! with the last payload put, so a peer that connects later still reads it (Zenoh's stand-in
+//! for DDS's transient-local durability).
 
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+
+use zenoh::Wait;
 
 use zenoh::qos::CongestionControl;
 
@@ -43,6 +48,9 @@ pub struct ZenohTransport {
     session: zenoh::Session,
     publishers: BTreeMap<String, zenoh::pubsub::Publisher<'static>>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    /// The last payload of each latched topic, which its queryable answers with.
+    latched: BTreeMap<String, Arc<Mutex<Option<Vec<u8>>>>>,
+    _queryables: Vec<zenoh::query::Queryable<()>>,
 }
 
 impl ZenohTransport {
@@ -55,6 +63,8 @@ impl ZenohTransport {
         let session = open(cfg).await?;
         let mut publishers = BTreeMap::new();
         let mut subs = Vec::new();
+        let mut latched = BTreeMap::new();
+        let mut queryables = Vec::new();
         for t in topics {
             let key = zenoh_key(&cfg.key_prefix, &t.name);
             match t.direction {
@@ -62,9 +72,27 @@ impl ZenohTransport {
                     // Reliable topics block rather than drop under congestion (zenoh's
                     // default for puts is to drop), as the DDS side's reliable QoS does.
                     let congestion = match t.qos {
-                        Reliability::Reliable { .. } => CongestionControl::Block,
+                        Reliability::Reliable { .. } | Reliability::Latched => CongestionControl::Block,
                         Reliability::BestEffort => CongestionControl::Drop,
                     };
+                    if t.qos == Reliability::Latched {
+                        let last: Arc<Mutex<Option<Vec<u8>>>> = Arc::new(Mutex::new(None));
+                        let held = last.clone();
+                        let q = session
+                            .declare_queryable(key.clone())
+                            .callback(move |query| {
+                                let payload = held.lock().map(|g| g.clone()).unwrap_or_default();
+                                if let Some(p) = payload {
+                                    if let Err(e) = query.reply(query.key_expr().clone(), p).wait() {
+                                        tracing::debug!("zenoh reply on {}: {e}", query.key_expr());
+                                    }
+                                }
+                            })
+                            .await
+                            .map_err(|e| NodeError::Zenoh(format!("queryable {key}: {e}")))?;
+                        queryables.push(q);
+                        latched.insert(t.name.clone(), last);
+                    }
                     let p = session
                         .declare_publisher(key.clone())
                         .congestion_control(congestion)
@@ -83,11 +111,16 @@ impl ZenohTransport {
                 }
             }
         }
-        Ok(Self { session, publishers, _subscribers: subs })
+        Ok(Self { session, publishers, _subscribers: subs, latched, _queryables: queryables })
     }
 
     /// Publish `payload` on `topic` (a topic without a publisher is ignored).
     pub async fn publish(&self, topic: &str, payload: &[u8]) {
+        if let Some(held) = self.latched.get(topic) {
+            if let Ok(mut g) = held.lock() {
+                *g = Some(payload.to_vec());
+            }
+        }
         if let Some(p) = self.publishers.get(topic) {
             if let Err(e) = p.put(payload.to_vec()).await {
                 tracing::warn!("zenoh put on {topic}: {e}");
@@ -107,6 +140,7 @@ impl ZenohTransport {
     /// Close the session.
     pub async fn close(self) {
         drop(self._subscribers);
+        drop(self._queryables);
         drop(self.publishers);
         if let Err(e) = self.session.close().await {
             tracing::warn!("zenoh close: {e}");
