@@ -519,7 +519,7 @@ mod tests {
             dz: 0.0,
             shaft: Some("wheel".into()),
             euler: None,
-            probes: vec![ProbeSpec { name: "tap".into(), point: [0.5, 0.0, 0.0] }],
+            probes: vec![ProbeSpec { name: "tap".into(), point: [0.5, 0.0, 0.0], mode: Default::default() }],
         };
         let sv = |p: f64, q: f64| SectionValue { flow_rate: q, pressure: p, mean_velocity: q / 0.1, wetted_fraction: 1.0, samples: 10, area: 0.1 };
         let r = Readings {

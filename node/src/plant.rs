@@ -424,7 +424,7 @@ impl Plant {
             fluid: self.sim.fluid_count(),
             lost: self.sim.particles_lost(),
             health: self.health.clone(),
-            probes: self.geometry.probes.iter().map(|p| self.sim.probe(p.point).pressure).collect(),
+            probes: self.geometry.probes.iter().map(|p| self.sim.probe_in(p.point, p.mode).pressure).collect(),
         }
     }
 

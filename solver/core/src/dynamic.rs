@@ -33,8 +33,10 @@ pub trait DynSimulation: Send {
     fn body_id(&self, name: &str) -> Option<BodyId>;
     /// Prescribe motion (rad/s about the body axis, m/s).
     fn set_body_motion(&mut self, body: BodyId, omega: f64, velocity: [f64; 3]) -> Result<()>;
-    /// Interpolate at a point.
+    /// Interpolate at a point (a probe in the fluid).
     fn probe(&self, point: [f64; 3]) -> ProbeValue;
+    /// Interpolate at a point as a probe of `mode` (in the fluid, or on a wall).
+    fn probe_in(&self, point: [f64; 3], mode: crate::measure::ProbeMode) -> ProbeValue;
     /// Evaluate a section.
     fn section(&self, s: &Section) -> SectionValue;
     /// Fluid particle count.
@@ -112,6 +114,9 @@ impl<D: Dim> DynSimulation for Simulation<D> {
     }
     fn probe(&self, point: [f64; 3]) -> ProbeValue {
         crate::measure::probe(self, point)
+    }
+    fn probe_in(&self, point: [f64; 3], mode: crate::measure::ProbeMode) -> ProbeValue {
+        crate::measure::probe_in(self, point, mode)
     }
     fn section(&self, s: &Section) -> SectionValue {
         crate::measure::section(self, s)

@@ -75,7 +75,7 @@ pub fn series_columns(scene: &Scene) -> Vec<String> {
 pub fn series_row(scene: &Scene, sim: &dyn DynSimulation) -> Vec<f64> {
     let mut r = vec![sim.time(), sim.dt(), sim.step_count() as f64];
     for p in &scene.probes {
-        let v = sim.probe(p.point);
+        let v = sim.probe_in(p.point, p.mode);
         r.extend([v.pressure, v.velocity[0], v.velocity[1], v.velocity[2]]);
     }
     for s in &scene.sections {

@@ -481,6 +481,10 @@ pub struct ProbeSpec {
     pub name: String,
     /// Point (m).
     pub point: [f64; 3],
+    /// `"fluid"` (default: a point in the flow) or `"wall"` (a tap or gauge on a wall: the
+    /// fluid's pressure extrapolated to the point, `pumpsph_core::measure::probes`).
+    #[serde(default)]
+    pub mode: pumpsph_core::measure::ProbeMode,
 }
 
 /// `[output]`.

@@ -4,5 +4,5 @@ mod probes;
 pub mod pump;
 mod sections;
 
-pub use probes::{probe, ProbeValue};
+pub use probes::{probe, probe_in, ProbeMode, ProbeValue};
 pub use sections::{section, Section, SectionShape, SectionValue};

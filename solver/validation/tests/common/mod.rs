@@ -30,3 +30,12 @@ pub fn scene_with(rel: &str, edit: impl Fn(&mut toml::Table)) -> Scene {
 pub fn set(table: &mut toml::Table, section: &str, key: &str, value: toml::Value) {
     table.get_mut(section).and_then(|t| t.as_table_mut()).expect("section").insert(key.into(), value);
 }
+
+/// Continue `sim` from the committed checkpoint `launch_configs/<rel>` (zstd-compressed when
+/// its name ends in `.zst`). The scene must be the one that wrote it.
+pub fn restart<D: pumpsph_core::math::Dim>(sim: &mut pumpsph_core::Simulation<D>, rel: &str) {
+    let path = config(rel);
+    let raw = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let bytes = if rel.ends_with(".zst") { zstd::decode_all(&raw[..]).unwrap_or_else(|e| panic!("{}: {e}", path.display())) } else { raw };
+    pumpsph_core::io::checkpoint::read_into(sim, &bytes, &path).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -22,4 +22,5 @@ mod pump_2d;
 mod pump_3d;
 mod shifting_drift;
 mod still_water;
+mod wall_probes;
 mod validation_coarse;

@@ -4,6 +4,10 @@
 //! flow has settled the head and the flow follow the affinity laws (H as the square of
 //! speed, Q as speed), the flanges' hydraulic power stays below the shaft power, and the
 //! closed-loop inlet keeps the fluid mass constant.
+//!
+//! The run starts from the committed checkpoint `launch_configs/pump/states/pump_2d_7mm_z6.ckpt`
+//! (this scene and profile from rest to 0.2 s, README in that folder), so CI does not pay for
+//! the start-up.
 
 use crate::common;
 
@@ -32,7 +36,7 @@ struct Window {
 fn coarse_pump_pumps() {
     let mut scene = common::scene("pump/pump_2d.toml");
     // 7 mm, the coarsest spacing of the resolution study (VALIDATION.md, the 2D pump), to
-    // keep CI's budget: about 200 s alone on 2 cores for the 0.55 s below (77 000 steps).
+    // keep CI's budget: about 130 s alone on 2 cores for the 0.35 s below (49 000 steps).
     scene.numerics.dp = 0.007;
     // Near the design speed, where the plant settles within 0.15 s of a speed change. At low
     // speed it runs left of its curve: at 600 rpm (measured 2026-12-24, settled over
@@ -44,6 +48,8 @@ fn coarse_pump_pumps() {
         velocity: [0.0; 3],
     });
     let mut sim = scene.build_into::<D2>().expect("build");
+    common::restart(&mut sim, "pump/states/pump_2d_7mm_z6.ckpt");
+    assert!((sim.time() - 0.2).abs() < 1e-4, "the checkpoint is at {} s", sim.time());
     let n0 = sim.fluid().len();
     let rho0 = sim.constants().rho0 as f64;
     let id = sim.body_id("impeller").expect("body");
@@ -106,8 +112,8 @@ fn coarse_pump_pumps() {
     assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
     // The plant must carry a real flow, not only the sign of a leak: a plant stalled near
     // shut-off (shifting that moved fluid into the blades, docs/2026-12-17-pump-2d-energy-source.md)
-    // carried under 2 % of its affinity flow. Measured 2026-12-24: 1.10 (suction 0.96) m2/s
-    // at 1000 rpm, 1.72 (1.51) at 1450 rpm, per metre of depth.
+    // carried under 2 % of its affinity flow. Measured 2026-12-24 from the checkpoint: 1.09
+    // (suction 0.97) m2/s at 1000 rpm, 1.72 (1.50) at 1450 rpm, per metre of depth.
     for (x, rpm, least) in [(&w[0], 1000.0, 0.5), (&w[1], 1450.0, 0.8)] {
         assert!(
             x.q_suction > least && x.q_discharge > least,
@@ -117,14 +123,15 @@ fn coarse_pump_pumps() {
         assert!(x.dp > 0.0, "{rpm} rpm: the discharge pressure must exceed the suction pressure: {x:?}");
     }
     // Settled: the discharge flow of the window's two halves within 5 % of each other
-    // (measured: 1.110 then 1.098, 1.720 then 1.711 m2/s).
+    // (measured: 1.095 then 1.090, 1.714 then 1.724 m2/s).
     for (x, rpm) in [(&w[0], 1000.0), (&w[1], 1450.0)] {
         let [q1, q2] = x.q_halves;
         assert!((q2 - q1).abs() < 0.05 * q1.abs().max(q2.abs()), "{rpm} rpm: the flow has not settled over its window ({q1:.4} then {q2:.4} m2/s)");
     }
     // The affinity laws at one throttle: head as the square of speed ((1450/1000)^2 = 2.10),
-    // flow as speed (1.45), each within 15 %. Measured 2026-12-24: head 16.15 -> 33.88 m
-    // (ratio 2.098), flow ratio 1.554 (+7 %).
+    // flow as speed (1.45), each within 15 %. Measured 2026-12-24 from the checkpoint: head
+    // 17.11 -> 34.10 m (ratio 1.992, -5 %), flow ratio 1.574 (+9 %); from rest the same run
+    // gave 16.15 -> 33.88 m (2.098) and 1.554.
     let (n_ratio, ratio) = (1.45, w[1].head / w[0].head);
     let q_ratio = w[1].q_discharge / w[0].q_discharge;
     println!("head {:.3} m at 1000 rpm, {:.3} m at 1450 rpm: ratio {ratio:.3}; flow ratio {q_ratio:.3}", w[0].head, w[1].head);

@@ -1,10 +1,8 @@
 //! The parametric 3D pump (launch_configs/pump/pump_3d.toml): the scene fills exactly the
 //! wetted volume, its sections and zones sit in the pipes and its pressure taps in the flow
-//! path, and bad design values name their field. Whether it pumps needs a settled operating
-//! point (0.1 s of simulated time, about 55 min alone on 2 cores at 6 mm): the studies measure
-//! it (VALIDATION.md section 6); a CI test from a committed settled checkpoint is open work.
-//! A check of the start-up's first millisecond (torque sign, pressure rise, outflow during the
-//! start's pressure wave) was removed: an impeller that does not pump passed it.
+//! path, and bad design values name their field; and at its settled operating point (from a
+//! committed checkpoint at 0.08 s: reaching it from rest takes about 40 min alone on 2 cores at
+//! 6 mm) it delivers its study's flow, head and torque.
 
 use crate::common;
 
@@ -112,4 +110,69 @@ fn bad_pump_values_name_the_field_and_range() {
     assert!(e.contains("open_boundaries[0].velocity.mode") && e.contains("only an outlet"), "{e}");
     let e = load_edited("[pump3d]", "[pump3d_unused]");
     assert!(e.contains("pump3d_unused"), "{e}");
+}
+
+/// The 3D pump at its settled operating point: from the committed checkpoint
+/// `launch_configs/pump/states/pump_3d_6mm_z63.ckpt.zst` (this scene at 6 mm, zeta 63, from
+/// rest to 1450 rpm at 0.05 s, written at 0.08 s; README in that folder), 5 ms (about one
+/// blade passing, 600 steps, about 2 min alone on 2 cores). Over that window water goes from
+/// suction to discharge at the committed study's rate, the flanges carry the same flow (mass
+/// balance), the head rises by the study's amount, the fluid torque opposes the rotation with
+/// the study's magnitude, and the flanges' hydraulic power stays below the shaft power.
+/// Reference: study `pump_3d_walls_6mm`, run 1 (two casing layers, the scene's), over
+/// 0.07-0.085 s: 108.4 m3/h, 18.30 m (sd 0.3-0.6 m between samples), -98.5 N m
+/// (docs/2026-12-22-pump-3d-casing-walls.md). An impeller stopped or turned backwards
+/// reverses the torque and loses the head within the window; one that pumps half as well
+/// misses the flow and head bands.
+#[test]
+fn settled_pump_delivers_the_studys_operating_point() {
+    use pumpsph_core::measure::pump::PumpReading;
+    let mut scene = pump_scene(0.006);
+    let imp = scene.bodies.iter().position(|b| b.name == "impeller").expect("impeller");
+    scene.bodies[imp].profile = Some(pumpsph_scene::MotionProfile { rpm: vec![[0.0, 0.0], [0.05, 1450.0]], velocity: [0.0; 3] });
+    let mut sim = scene.build_into::<D3>().expect("build");
+    common::restart(&mut sim, "pump/states/pump_3d_6mm_z63.ckpt.zst");
+    let t0 = sim.time();
+    assert!((t0 - 0.08).abs() < 1e-4, "the checkpoint is at {t0} s");
+    let rho0 = sim.constants().rho0 as f64;
+    let id = sim.body_id("impeller").expect("body");
+    let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
+    let (suction, discharge) = (sec("suction"), sec("discharge"));
+    let n0 = sim.fluid().len();
+    let (mut t, mut qs, mut qd, mut head, mut torque, mut shaft, mut hydraulic) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    while sim.time() < t0 + 0.005 {
+        let now = sim.time();
+        scene.apply_profiles(&mut sim, now).expect("profile");
+        let info = sim.step().unwrap_or_else(|e| panic!("pump blew up: {e}"));
+        let s = pumpsph_core::measure::section(&sim, &suction);
+        let d = pumpsph_core::measure::section(&sim, &discharge);
+        let body = &sim.bodies()[id];
+        let r = PumpReading {
+            p_suction: s.pressure,
+            p_discharge: d.pressure,
+            v_suction: s.mean_velocity,
+            v_discharge: d.mean_velocity,
+            q_discharge: d.flow_rate,
+            torque: body.axial_torque(),
+            omega: body.omega,
+            dz: 0.0,
+        };
+        let p = r.point(rho0, None);
+        t += info.dt;
+        qs += s.flow_rate * info.dt;
+        qd += d.flow_rate * info.dt;
+        head += p.head * info.dt;
+        torque += r.torque * info.dt;
+        shaft += p.shaft_power * info.dt;
+        hydraulic += p.hydraulic_power * info.dt;
+    }
+    let (qs, qd, head, torque) = (3600.0 * qs / t, 3600.0 * qd / t, head / t, torque / t);
+    let eta = hydraulic / shaft;
+    println!("3D pump, {t0:.3}-{:.4} s: suction {qs:.1} m3/h, discharge {qd:.1} m3/h, head {head:.2} m, torque {torque:.1} N m, efficiency {eta:.3}, fluid {n0} -> {}", sim.time(), sim.fluid().len());
+    assert!(sim.bodies()[id].omega > 0.0, "the impeller turns counter-clockwise about +z");
+    assert!((qd / 108.4 - 1.0).abs() < 0.10, "discharge flow {qd:.1} m3/h: the study's 108.4 within 10 %");
+    assert!((qs - qd).abs() < 0.05 * qd, "mass balance: suction {qs:.1} against discharge {qd:.1} m3/h (tolerance 5 %)");
+    assert!((head / 18.30 - 1.0).abs() < 0.15, "head {head:.2} m: the study's 18.30 within 15 %");
+    assert!(torque < 0.0 && (torque / -98.5 - 1.0).abs() < 0.10, "torque {torque:.1} N m: the study's -98.5 within 10 %");
+    assert!(eta > 0.0 && eta < 1.0, "hydraulic / shaft power {eta:.3} must lie in (0, 1)");
 }
