@@ -1,11 +1,14 @@
 //! Published samples are the mean over their period of every solver step in it, as a
 //! data-acquisition system's anti-aliasing filter takes them (`[plant] sampling = "mean"`).
 //!
-//! The default plant (the 2D pump at 7 mm) runs twice on the same trajectory (the sampling
-//! does not touch the physics): once publishing every step's instantaneous state, once
-//! publishing period means every 2 ms. Each published mean must be the step-length-weighted
-//! mean of the steps of its period (to rounding), its mean over the window that of the
-//! instantaneous samples (within 2 %), and its scatter about the window's trend well below
+//! The default plant (the 2D pump at 7 mm, zeta 3), warm at 1450 rpm from the committed state
+//! `launch_configs/pump/states/pump_2d_7mm_z3_1450rpm.ckpt` (its own start-up, written at
+//! 0.3 s), runs twice on the same trajectory over 0.30-0.34 s (the sampling does not touch
+//! the physics): once publishing every step's instantaneous state, once publishing period
+//! means every 2 ms. Each published mean must be the step-length-weighted
+//! mean of the steps of its period (to rounding), its mean over the window that of every step
+//! (within 2 %: the limit of instantaneous sampling, whose own few samples' mean is off by
+//! several per cent), and its scatter about the window's trend well below
 //! that of the same plant sampled instantaneously every 2 ms (the solver's acoustic ringing
 //! and the blade passing, aliased). Removing the averaging fails all three.
 //!
@@ -26,7 +29,7 @@ use pumpsph_msgs::pumpsph_msgs::{PumpState, PumpStateStats};
 use pumpsph_node::config::Sampling;
 use pumpsph_node::reading::Recording;
 
-const WINDOW: (f64, f64) = (0.05, 0.09);
+const WINDOW: (f64, f64) = (0.30, 0.34);
 const PERIOD: f64 = 0.002;
 
 /// (time, last step's dt, torque) of every published state up to the window's end, and the
@@ -37,9 +40,7 @@ fn states(sampling: Sampling, period: f64) -> (Vec<(f64, f64, f64)>, Vec<PumpSta
     c.plant.sampling = sampling;
     c.run.end_time = Some(WINDOW.1 + 1e-4);
     c.run.publish_period = period;
-    // A quick start: the window is at constant speed, 0.02 s after it.
-    c.scene_set.insert("bodies.1.profile.rpm".into(), toml::Value::try_from(vec![[0.0, 0.0], [0.03, 1450.0]]).expect("toml"));
-    c.command.slew_rpm_per_s = 1.0e5;
+    c.run.initial_state = Some(pumpsph_integration_tests::root().join("launch_configs/pump/states/pump_2d_7mm_z3_1450rpm.ckpt"));
     runtime().block_on(run_with(c, |_| {}));
     let rec = Recording::read(&file).expect("recording");
     let states = rec
@@ -98,9 +99,19 @@ fn published_samples_are_period_means_of_every_step() {
     }
     let (mi, si) = mean_and_scatter(&instantaneous);
     let (mm, sm) = mean_and_scatter(&published);
-    println!("torque at 1450 rpm over {WINDOW:?} s, every {PERIOD} s: instantaneous {mi:.2} +- {si:.2} N m, period means {mm:.2} +- {sm:.2} N m ({} samples)", published.len());
+    // The mean of a few instantaneous samples is a noisy estimate of the signal's mean (20
+    // samples of a signal with a 30 N m spread: about +-7 N m); its limit, the time-weighted
+    // mean of every step of the covered periods, is the reference for the means' bias.
+    let first = published.first().map_or(WINDOW.0, |p| p.0 - PERIOD);
+    let last = published.last().map_or(WINDOW.1, |p| p.0);
+    let covered: Vec<&(f64, f64, f64)> = steps.iter().filter(|s| s.0 > first + 1e-12 && s.0 <= last + 1e-12).collect();
+    let true_mean = covered.iter().map(|s| s.1 * s.2).sum::<f64>() / covered.iter().map(|s| s.1).sum::<f64>();
+    println!(
+        "torque at 1450 rpm over {WINDOW:?} s, every {PERIOD} s: instantaneous {mi:.2} +- {si:.2} N m, period means {mm:.2} +- {sm:.2} N m ({} samples); every step's mean {true_mean:.2} N m",
+        published.len()
+    );
     assert!(mi < 0.0, "the fluid torque opposes the impeller: {mi}");
-    assert!((mm - mi).abs() <= 0.02 * mi.abs(), "the period means must keep the mean torque within 2 %: {mm:.3} against {mi:.3} N m");
+    assert!((mm - true_mean).abs() <= 0.02 * true_mean.abs(), "the period means must keep the mean torque within 2 %: {mm:.3} against every step's {true_mean:.3} N m");
     assert!(sm * 1.5 <= si, "the period means must scatter well below instantaneous samples: sd {sm:.3} against {si:.3} N m");
 
     // The default plant's 10 ms, over twenty phases of its grid.

@@ -84,9 +84,14 @@ fn every_node_config_in_launch_configs_loads_prepares_steps_and_publishes() {
             c.zenoh.enabled = false;
             c.record.enabled = false;
             c.run.mode = pumpsph_node::config::RunMode::Free;
-            // One publish period, at most 0.2 ms: the plant samples at t = 0 and at the end,
-            // and the 3D pump (5 mm, 1 ms period) runs about 30 steps instead of 150.
-            c.run.end_time = Some(c.run.publish_period.min(2.0e-4));
+            // One publish period, at most 0.2 ms: the plant samples at its start and at the
+            // end, and the 3D pump (5 mm, 1 ms period) runs about 30 steps instead of 150. A
+            // warm start begins at its checkpoint's time.
+            let start = c.initial_state_path().map_or(0.0, |ck| {
+                let bytes = std::fs::read(&ck).unwrap_or_else(|e| panic!("{}: {e}", ck.display()));
+                pumpsph_core::io::checkpoint::time_of(&bytes, &ck).unwrap_or_else(|e| panic!("{e}"))
+            });
+            c.run.end_time = Some(start + c.run.publish_period.min(2.0e-4));
             let rep = runtime().block_on(run_with(c, |_| {}));
             assert!(matches!(rep.stop, StopReason::EndTime), "{}: {:?}", p.display(), rep.stop);
             assert!(rep.samples >= 2, "{}", p.display());

@@ -17,6 +17,9 @@ and takes the command limits from it, answers every /pump/state with one speed c
 Exit 0 when the node ended (health STOPPED), the mean flow over the last --check-window
 simulated seconds is within --tolerance of the set point, and every command stayed inside the
 node's limits; 1 otherwise. --flip-sign reverses the controller's action (it must then fail).
+It also checks the other topics a ROS 2 peer sees, as the test of the node's interfaces:
+the flange pressures, the shaft wrench (torque opposing the rotation) and /clock arrive, and
+each /pump/discharge/flow (FlowRate) equals the PumpState flow of its stamp.
 """
 import argparse
 import json
@@ -24,7 +27,10 @@ import sys
 import time
 
 import rclpy
+from geometry_msgs.msg import WrenchStamped
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64, String
 
 from flow_pi import FlowPI, settled_error
@@ -83,6 +89,15 @@ def main():
     node.create_subscription(String, "/pump/plant_info", on_card, latched)
     node.create_subscription(PumpState, "/pump/state", on_state, reliable)
     node.create_subscription(PumpStateStats, "/pump/state/stats", lambda m: st["rtf"].append(m.real_time_factor), reliable)
+    from pumpsph_msgs.msg import FlowRate
+    stamp = lambda h: h.stamp.sec + 1e-9 * h.stamp.nanosec
+    st.update({"pressure": 0, "clock": 0, "torque": [], "flow": {}})
+    count = lambda k: (lambda m: st.__setitem__(k, st[k] + 1))
+    node.create_subscription(FluidPressure, "/pump/suction/pressure", count("pressure"), reliable)
+    node.create_subscription(FluidPressure, "/pump/discharge/pressure", count("pressure"), reliable)
+    node.create_subscription(WrenchStamped, "/pump/shaft/wrench", lambda m: st["torque"].append(m.wrench.torque.z), reliable)
+    node.create_subscription(Clock, "/clock", count("clock"), QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST))
+    node.create_subscription(FlowRate, "/pump/discharge/flow", lambda m: st["flow"].__setitem__(stamp(m.header), m.flow_rate), reliable)
 
     deadline = time.monotonic() + a.timeout
     # Discovery: the node's command subscription and state publisher, and the card (latched:
@@ -101,6 +116,9 @@ def main():
         st["commands"].append(pi.integral)
         pub.publish(Float64(data=pi.integral))
     while not st["done"] and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    end = time.monotonic() + 2.0  # the last samples of the other topics (bounded)
+    while time.monotonic() < end and len(st["flow"]) < len(st["states"]):
         rclpy.spin_once(node, timeout_sec=0.1)
     node.destroy_node()
     rclpy.shutdown()
@@ -122,7 +140,19 @@ def report(a, pi, st):
     print(f"mean flow over the last {a.check_window} s: {mean:.2f} m3/h ({n} samples), error {100 * err:+.2f} % (tolerance {100 * a.tolerance:.0f} %)")
     if rtf:
         print(f"real-time factor (from /pump/state/stats): {sum(rtf) / len(rtf):.4f}")
-    ok = st["done"] and n >= 3 and abs(err) <= a.tolerance and inside and st["card"] is not None
+    flows = {round(t, 9): q / 3600.0 for t, q, _ in st["states"]}
+    matched = [t for t in st["flow"] if round(t, 9) in flows]
+    interfaces = {
+        "flange pressures arrive": st["pressure"] >= len(st["states"]),
+        "/clock arrives": st["clock"] > 0,
+        "the fluid torque opposes the rotation": bool(st["torque"]) and st["torque"][-1] < 0.0,
+        "each FlowRate equals the PumpState flow of its stamp": len(matched) >= len(st["states"]) - 1
+        and all(abs(st["flow"][t] - flows[round(t, 9)]) <= 1e-12 * max(1.0, abs(flows[round(t, 9)])) for t in matched),
+    }
+    for k, v in interfaces.items():
+        if not v:
+            print(f"FAIL: {k}")
+    ok = st["done"] and n >= 3 and abs(err) <= a.tolerance and inside and st["card"] is not None and all(interfaces.values())
     if not inside:
         print(f"FAIL: a command left the node's limits {lim}: {min(st['commands'])}..{max(st['commands'])}")
     print("PASS" if ok else "FAIL")

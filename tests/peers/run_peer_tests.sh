@@ -24,13 +24,15 @@ wait_node() { # pid, name, seconds
   echo "$name: node still running after ${t}s, killing"; kill -INT "$pid"; wait "$pid"; return 124
 }
 
-# 1. rclpy controller over DDS, lockstep.
-"$BIN" run launch_configs/node_lockstep.toml --ros2 --quiet --end-time 0.8 --record-file "$OUT/ros2.mcap" > "$OUT/node_ros2.log" 2>&1 &
-NODE=$!
-CUSTOM=(); [ "${PUMPSPH_PEER_CUSTOM:-0}" = "1" ] && CUSTOM=(--custom)
-if timeout 150 "$PY" tests/peers/rclpy_controller.py --samples 16 "${CUSTOM[@]}"; then r=0; else r=1; fi
-wait_node $NODE rclpy 60; n=$?
-[ $r -eq 0 ] && [ $n -eq 0 ] && pass "rclpy controller (DDS${CUSTOM:+, PumpState and FlowRate})" || { fail "rclpy controller (DDS) (peer $r, node $n)"; tail -5 "$OUT/node_ros2.log"; }
+# 1. rclpy controller over DDS, lockstep (the standard types only: without our colcon-built
+#    pumpsph_msgs; with them, the closed loop below checks the same topics and ours).
+if [ "${PUMPSPH_PEER_CUSTOM:-0}" != "1" ]; then
+  "$BIN" run launch_configs/node_lockstep.toml --ros2 --quiet --end-time 0.8 --record-file "$OUT/ros2.mcap" > "$OUT/node_ros2.log" 2>&1 &
+  NODE=$!
+  if timeout 150 "$PY" tests/peers/rclpy_controller.py --samples 16; then r=0; else r=1; fi
+  wait_node $NODE rclpy 60; n=$?
+  [ $r -eq 0 ] && [ $n -eq 0 ] && pass "rclpy controller (DDS)" || { fail "rclpy controller (DDS) (peer $r, node $n)"; tail -5 "$OUT/node_ros2.log"; }
+fi
 
 # 2. eclipse-zenoh peer, lockstep.
 "$BIN" run launch_configs/node_lockstep.toml --quiet --end-time 0.8 --record-file "$OUT/zenoh.mcap" > "$OUT/node_zenoh.log" 2>&1 &
@@ -76,7 +78,8 @@ sed -e "s|^scene = \"\([^\"]*\)\"|scene = \"$ROOT/launch_configs/\1\"|" -e "s|^r
 
 # 6. Every recording (and the committed reference) read by mcap-ros2-support and rosbags (the
 #    rosbag2 directory through its metadata.yaml).
-if "$PY" tests/peers/read_mcap.py "$OUT/ros2.mcap" "$OUT/zenoh.mcap" "$OUT/sigint.mcap" "$OUT/blowup.mcap" "$OUT/bag" recordings/reference/paddle_loop_2d.mcap --card "$OUT/zenoh.mcap" --card "$OUT/pi_zenoh.mcap"; then
+FILES=(); for f in ros2 zenoh sigint blowup pi_ros2 pi_zenoh; do [ -f "$OUT/$f.mcap" ] && FILES+=("$OUT/$f.mcap"); done
+if "$PY" tests/peers/read_mcap.py "${FILES[@]}" "$OUT/bag" recordings/reference/paddle_loop_2d.mcap --card "$OUT/zenoh.mcap" --card "$OUT/pi_zenoh.mcap"; then
   pass "recordings read by mcap + rosbags"
 else
   fail "recordings read by mcap + rosbags"

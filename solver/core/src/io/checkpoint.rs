@@ -219,6 +219,27 @@ fn read_set<D: Dim>(r: &mut Reader<'_>) -> Result<ParticleSet<D>> {
     Ok(ParticleSet { pos64, pos, vel, rho, vel_prev, rho_prev, id, body, tau })
 }
 
+/// The simulated time a checkpoint was written at, read from its header block alone (the
+/// file is not checked against a scene).
+///
+/// # Errors
+/// [`SolverError`] naming `path` when the file is not a checkpoint of this format.
+pub fn time_of(bytes: &[u8], path: &Path) -> Result<f64> {
+    let mut r = Reader { bytes, at: 0, path };
+    if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(r.err("not a pumpsph checkpoint (bad magic)"));
+    }
+    r.take(MAGIC.len())?;
+    let version = r.u32()?;
+    if version != VERSION {
+        return Err(r.err(format!("format version {version}, this build reads {VERSION}")));
+    }
+    let _dim = r.u32()?;
+    let text = std::str::from_utf8(r.block()?).map_err(|_| r.err("metadata is not UTF-8"))?;
+    let meta: Meta = serde_json::from_str(text).map_err(|e| r.err(format!("metadata: {e}")))?;
+    Ok(meta.run.time)
+}
+
 /// Restore `sim` (built from the same scene) from checkpoint bytes.
 pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> Result<()> {
     let mut r = Reader { bytes, at: 0, path };

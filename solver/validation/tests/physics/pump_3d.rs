@@ -64,6 +64,18 @@ fn fluid_fills_the_wetted_volume_and_reaches_both_pipes() {
         // particles; one in a wall reads nothing).
         assert!(scene.probes.len() >= 20, "the station budget needs the scene's taps");
         for p in &scene.probes {
+            if p.mode == pumpsph_core::measure::ProbeMode::Wall {
+                // A flange tap on a pipe wall: within a spacing of the wetted volume, and wet.
+                let near = [-1.0, 1.0].iter().any(|s| (0..3).any(|a| {
+                    let mut q = p.point;
+                    q[a] += s * dp;
+                    pm.zone(q, dp, &camber) == Zone::Wet
+                }));
+                assert!(near, "wall tap {} is not on the wetted volume's surface", p.name);
+                let v = pumpsph_core::measure::probe_in(&sim, p.point, p.mode);
+                assert!(v.pressure.is_finite(), "dp {dp}: wall tap {} reads dry (fluid kernel sum {})", p.name, v.kernel_sum);
+                continue;
+            }
             assert_eq!(pm.zone(p.point, dp, &camber), Zone::Wet, "tap {} is not in the wetted volume", p.name);
             let v = pumpsph_core::measure::probe(&sim, p.point);
             assert!(v.kernel_sum > 0.5 && v.pressure.is_finite(), "dp {dp}: tap {} reads kernel sum {}", p.name, v.kernel_sum);
@@ -123,7 +135,8 @@ fn bad_pump_values_name_the_field_and_range() {
 /// 0.07-0.085 s: 108.4 m3/h, 18.30 m (sd 0.3-0.6 m between samples), -98.5 N m
 /// (docs/2026-12-22-pump-3d-casing-walls.md). An impeller stopped or turned backwards
 /// reverses the torque and loses the head within the window; one that pumps half as well
-/// misses the flow and head bands.
+/// misses the flow and head bands. The flange taps on the pipe walls (wall probes) must read
+/// the sections' static pressure rise within 5 %.
 #[test]
 fn settled_pump_delivers_the_studys_operating_point() {
     use pumpsph_core::measure::pump::PumpReading;
@@ -139,7 +152,11 @@ fn settled_pump_delivers_the_studys_operating_point() {
     let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
     let (suction, discharge) = (sec("suction"), sec("discharge"));
     let n0 = sim.fluid().len();
+    let tap = |name: &str| scene.probes.iter().find(|p| p.name == name).expect("flange tap").point;
+    let (suction_tap, discharge_tap) = (tap("suction_tap"), tap("discharge_tap"));
+    let wall = pumpsph_core::measure::ProbeMode::Wall;
     let (mut t, mut qs, mut qd, mut head, mut torque, mut shaft, mut hydraulic) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut dp_sections, mut dp_taps, mut tap_time) = (0.0, 0.0, 0.0);
     while sim.time() < t0 + 0.005 {
         let now = sim.time();
         scene.apply_profiles(&mut sim, now).expect("profile");
@@ -165,7 +182,15 @@ fn settled_pump_delivers_the_studys_operating_point() {
         torque += r.torque * info.dt;
         shaft += p.shaft_power * info.dt;
         hydraulic += p.hydraulic_power * info.dt;
+        let ts = pumpsph_core::measure::probe_in(&sim, suction_tap, wall).pressure;
+        let td = pumpsph_core::measure::probe_in(&sim, discharge_tap, wall).pressure;
+        if ts.is_finite() && td.is_finite() {
+            dp_taps += (td - ts) * info.dt;
+            dp_sections += (d.pressure - s.pressure) * info.dt;
+            tap_time += info.dt;
+        }
     }
+    let (dp_taps, dp_sections) = (dp_taps / tap_time.max(1e-30), dp_sections / tap_time.max(1e-30));
     let (qs, qd, head, torque) = (3600.0 * qs / t, 3600.0 * qd / t, head / t, torque / t);
     let eta = hydraulic / shaft;
     println!("3D pump, {t0:.3}-{:.4} s: suction {qs:.1} m3/h, discharge {qd:.1} m3/h, head {head:.2} m, torque {torque:.1} N m, efficiency {eta:.3}, fluid {n0} -> {}", sim.time(), sim.fluid().len());
@@ -175,4 +200,9 @@ fn settled_pump_delivers_the_studys_operating_point() {
     assert!((head / 18.30 - 1.0).abs() < 0.15, "head {head:.2} m: the study's 18.30 within 15 %");
     assert!(torque < 0.0 && (torque / -98.5 - 1.0).abs() < 0.10, "torque {torque:.1} N m: the study's -98.5 within 10 %");
     assert!(eta > 0.0 && eta < 1.0, "hydraulic / shaft power {eta:.3} must lie in (0, 1)");
+    // The flange taps on the pipe walls (wall probes) read the sections' static pressure
+    // rise: in a straight pipe the static pressure is uniform across the section.
+    println!("flange taps: {:.1} kPa rise against the sections' {:.1} kPa, wet {:.0} % of the window", 1e-3 * dp_taps, 1e-3 * dp_sections, 100.0 * tap_time / t);
+    assert!(tap_time >= 0.9 * t, "the flange taps must read wet through the window ({:.0} %)", 100.0 * tap_time / t);
+    assert!((dp_taps / dp_sections - 1.0).abs() < 0.05, "flange taps' rise {dp_taps:.0} Pa against the sections' {dp_sections:.0} Pa (tolerance 5 %)");
 }
