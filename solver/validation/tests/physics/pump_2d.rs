@@ -5,9 +5,9 @@
 //! speed, Q as speed), the flanges' hydraulic power stays below the shaft power, and the
 //! closed-loop inlet keeps the fluid mass constant.
 //!
-//! The run starts from the committed checkpoint `launch_configs/pump/states/pump_2d_7mm_z6.ckpt`
-//! (this scene and profile from rest to 0.2 s, README in that folder), so CI does not pay for
-//! the start-up.
+//! Each window starts from a committed state of this scene and profile
+//! (`launch_configs/pump/states/pump_2d_7mm_z6.ckpt` at 0.2 s and `pump_2d_7mm_z6_1450rpm.ckpt`
+//! at 0.45 s; README in that folder), so CI pays for neither the start-up nor the speed change.
 
 use crate::common;
 
@@ -36,7 +36,7 @@ struct Window {
 fn coarse_pump_pumps() {
     let mut scene = common::scene("pump/pump_2d.toml");
     // 7 mm, the coarsest spacing of the resolution study (VALIDATION.md, the 2D pump), to
-    // keep CI's budget: about 130 s alone on 2 cores for the 0.35 s below (49 000 steps).
+    // keep CI's budget: about 75 s alone on 2 cores for the two 0.1 s windows below.
     scene.numerics.dp = 0.007;
     // Near the design speed, where the plant settles within 0.15 s of a speed change. At low
     // speed it runs left of its curve: at 600 rpm (measured 2026-12-24, settled over
@@ -47,22 +47,28 @@ fn coarse_pump_pumps() {
         rpm: vec![[0.0, 0.0], [0.05, 1000.0], [0.3, 1000.0], [0.35, 1450.0]],
         velocity: [0.0; 3],
     });
-    let mut sim = scene.build_into::<D2>().expect("build");
-    common::restart(&mut sim, "pump/states/pump_2d_7mm_z6.ckpt");
-    assert!((sim.time() - 0.2).abs() < 1e-4, "the checkpoint is at {} s", sim.time());
-    let n0 = sim.fluid().len();
-    let rho0 = sim.constants().rho0 as f64;
-    let id = sim.body_id("impeller").expect("body");
+    // Each window is the last 0.1 s of a speed's hold, when the loop has settled at it, and
+    // starts from the committed state at its beginning: 0.2 s (1000 rpm since 0.05 s) and
+    // 0.45 s (1450 rpm since 0.35 s), both of this scene and profile.
+    let windows = [(0.2, 0.3), (0.45, 0.55)];
+    let states = ["pump/states/pump_2d_7mm_z6.ckpt", "pump/states/pump_2d_7mm_z6_1450rpm.ckpt"];
     let sec = |name: &str| scene.sections.iter().find(|s| s.name == name).expect("section").clone();
     let (suction, discharge) = (sec("suction"), sec("discharge"));
-    // Each window is the last 0.1 s of a speed's hold, when the loop has settled at it.
-    let windows = [(0.2, 0.3), (0.45, 0.55)];
     let mut w = [Window::default(), Window::default()];
-    while sim.time() < windows[1].1 {
+    let mut counts = Vec::new();
+    let mut angle = f64::NAN;
+    for (k, ((a, b), state)) in windows.iter().zip(states).enumerate() {
+        let mut sim = scene.build_into::<D2>().expect("build");
+        common::restart(&mut sim, state);
+        assert!((sim.time() - a).abs() < 1e-4, "{state} is at {} s, not {a} s", sim.time());
+        let n0 = sim.fluid().len();
+        let rho0 = sim.constants().rho0 as f64;
+        let id = sim.body_id("impeller").expect("body");
+        while sim.time() < *b {
         let t = sim.time();
         scene.apply_profiles(&mut sim, t).expect("profile");
         let info = sim.step().unwrap_or_else(|e| panic!("pump blew up: {e}"));
-        for (k, (a, b)) in windows.iter().enumerate() {
+        {
             if info.time > *a && info.time <= *b {
                 let s = pumpsph_core::measure::section(&sim, &suction);
                 let d = pumpsph_core::measure::section(&sim, &discharge);
@@ -94,6 +100,9 @@ fn coarse_pump_pumps() {
             }
         }
     }
+        counts.push((n0, sim.fluid().len()));
+        angle = sim.bodies()[id].angle;
+    }
     for x in w.iter_mut() {
         x.torque /= x.t;
         x.q_suction /= x.t;
@@ -105,9 +114,7 @@ fn coarse_pump_pumps() {
         }
     }
     let eta = |x: &Window| x.hydraulic / x.shaft;
-    let n1 = sim.fluid().len();
-    let angle = sim.bodies()[id].angle;
-    println!("1000 rpm: {:?}\n1450 rpm: {:?}\nfluid {n0} -> {n1}, impeller angle {angle:.2} rad", w[0], w[1]);
+    println!("1000 rpm: {:?}\n1450 rpm: {:?}\nfluid over each window {counts:?}, impeller angle {angle:.2} rad", w[0], w[1]);
     println!("hydraulic efficiency: {:.3} at 1000 rpm, {:.3} at 1450 rpm", eta(&w[0]), eta(&w[1]));
     assert!(angle > 0.0, "positive rpm must turn the impeller counter-clockwise (angle {angle})");
     // The plant must carry a real flow, not only the sign of a leak: a plant stalled near
@@ -137,7 +144,9 @@ fn coarse_pump_pumps() {
     println!("head {:.3} m at 1000 rpm, {:.3} m at 1450 rpm: ratio {ratio:.3}; flow ratio {q_ratio:.3}", w[0].head, w[1].head);
     assert!((ratio / (n_ratio * n_ratio) - 1.0).abs() < 0.15, "head must rise as the square of speed: ratio 1450/1000 rpm = {ratio:.3}, the affinity law says {:.3} (tolerance 15 %)", n_ratio * n_ratio);
     assert!((q_ratio / n_ratio - 1.0).abs() < 0.15, "flow must rise as speed: ratio 1450/1000 rpm = {q_ratio:.3}, the affinity law says {n_ratio} (tolerance 15 %)");
-    assert!((n1 as f64 - n0 as f64).abs() < 0.02 * n0 as f64, "fluid count {n0} -> {n1} (tolerance 2 %)");
+    for (n0, n1) in &counts {
+        assert!((*n1 as f64 - *n0 as f64).abs() < 0.02 * *n0 as f64, "fluid count {n0} -> {n1} over a window (tolerance 2 %)");
+    }
     // First law between the flanges: the through-flow cannot gain more power than the shaft
     // gives (rho0 g Q_d H, against -T omega).
     for (x, rpm) in [(&w[0], 1000.0), (&w[1], 1450.0)] {

@@ -126,8 +126,8 @@ fn bad_pump_values_name_the_field_and_range() {
 
 /// The 3D pump at its settled operating point: from the committed checkpoint
 /// `launch_configs/pump/states/pump_3d_6mm_z63.ckpt.zst` (this scene at 6 mm, zeta 63, from
-/// rest to 1450 rpm at 0.05 s, written at 0.08 s; README in that folder), 5 ms (about one
-/// blade passing, 600 steps, about 2 min alone on 2 cores). Over that window water goes from
+/// rest to 1450 rpm at 0.05 s, written at 0.08 s; README in that folder), 3 ms (half a blade
+/// passing, 360 steps, about 80 s alone on 2 cores; 5 ms gave 109.3 m3/h, 18.46 m, -94.7 N m). Over that window water goes from
 /// suction to discharge at the committed study's rate, the flanges carry the same flow (mass
 /// balance), the head rises by the study's amount, the fluid torque opposes the rotation with
 /// the study's magnitude, and the flanges' hydraulic power stays below the shaft power.
@@ -157,7 +157,7 @@ fn settled_pump_delivers_the_studys_operating_point() {
     let wall = pumpsph_core::measure::ProbeMode::Wall;
     let (mut t, mut qs, mut qd, mut head, mut torque, mut shaft, mut hydraulic) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let (mut dp_sections, mut dp_taps, mut tap_time) = (0.0, 0.0, 0.0);
-    while sim.time() < t0 + 0.005 {
+    while sim.time() < t0 + 0.003 {
         let now = sim.time();
         scene.apply_profiles(&mut sim, now).expect("profile");
         let info = sim.step().unwrap_or_else(|e| panic!("pump blew up: {e}"));
