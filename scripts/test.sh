@@ -10,8 +10,17 @@
 #    built with colcon against it (tests/peers/build_msgs.sh, into target/ros_ws), so that the
 #    rclpy controller also receives PumpState and FlowRate through ROS 2's own type support.
 #    Set PUMPSPH_SKIP_PEERS=1 to run only the Rust tests.
+#    `scripts/test.sh --long` also runs the Rust tests marked #[ignore] for time (the coarse
+#    Yeh & Petroff and Stoker cases, about 5 more minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+ignored=()
+if [ "${1:-}" = "--long" ]; then
+  ignored=(--include-ignored)
+elif [ -n "${1:-}" ]; then
+  echo "usage: $0 [--long]" >&2
+  exit 2
+fi
 
 # Why the peer tests do not run, if they do not (decided once, reported after cargo).
 skip_peers=
@@ -40,7 +49,7 @@ fi
 echo "== cargo test --workspace"
 # Under `set -e -o pipefail` a bare failing pipeline would exit before the message below.
 status=0
-cargo test --workspace --no-fail-fast 2>&1 | tee /tmp/pumpsph-cargo-test.log || status=${PIPESTATUS[0]}
+cargo test --workspace --no-fail-fast -- "${ignored[@]}" 2>&1 | tee /tmp/pumpsph-cargo-test.log || status=${PIPESTATUS[0]}
 if [ "$status" -ne 0 ]; then
   echo "cargo test failed (exit $status)"
   exit "$status"

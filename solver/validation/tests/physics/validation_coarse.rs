@@ -1,5 +1,7 @@
 //! Coarse versions of the validation cases (minutes in CI): tolerances that a wrong
-//! implementation fails. The full studies are separate commands (see VALIDATION.md).
+//! implementation fails. The full studies are separate commands (see VALIDATION.md). The two
+//! longest (Yeh & Petroff, Stoker's wet bed: 2-3 minutes each alone) are `#[ignore]`d so that
+//! the test command fits its 25 minutes; `scripts/test.sh --long` runs them too.
 
 use crate::common;
 
@@ -11,6 +13,12 @@ fn study(rel: &str) -> StudySpec {
 
 /// Run one variant (by label) of a shipped study file.
 fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_validation::study::RunRecord {
+    run_row_with(rel, label, end_time, &toml::Table::new())
+}
+
+/// [`run_row`] with further scene overrides (dotted paths, as a study's `set`) on top of the
+/// variant's.
+pub(crate) fn run_row_with(rel: &str, label: &str, end_time: Option<f64>, extra: &toml::Table) -> pumpsph_validation::study::RunRecord {
     let mut spec = study(rel);
     if end_time.is_some() {
         spec.study.end_time = end_time;
@@ -24,6 +32,7 @@ fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_validation:
         .unwrap_or_else(|| panic!("no variant {label}"));
     let mut table: toml::Table = toml::from_str(&text).expect("toml");
     pumpsph_validation::study::apply_overrides(&mut table, &set, "test").expect("overrides");
+    pumpsph_validation::study::apply_overrides(&mut table, extra, "test").expect("overrides");
     let scene = pumpsph_scene::Scene::from_toml(
         &toml::to_string(&table).expect("toml"),
         label,
@@ -77,6 +86,7 @@ fn stability_classifier_flags_unstable_settings() {
 }
 
 #[test]
+#[ignore = "long (2-3 min): a CI budget cut, run with `scripts/test.sh --long`"]
 fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
     // dp = 2 cm (35 870 particles, walls outside the tank: the wet bed is one layer, 2 cm thick
     // at this spacing against the experiment's 1 cm). The experiment's force rises at 0.335 s
@@ -100,6 +110,7 @@ fn yeh_petroff_coarse_impact_time_and_peak_force_magnitude() {
 }
 
 #[test]
+#[ignore = "long (2-3 min): a CI budget cut, run with `scripts/test.sh --long`"]
 fn stoker_wet_bed_bore_runs_at_the_shallow_water_speed() {
     // dp = 5 mm (6 128 particles, 2 layers in the 1 cm bed), the paper's run-5 physics,
     // 0.5-1.5 s (t sqrt(g/h0) = 5-15). Stoker: bore 0.982 m/s, plateau 39.6 mm. Measured at
