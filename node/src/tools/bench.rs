@@ -50,6 +50,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     for _ in 0..warmup {
         sim.step()?;
     }
+    let r0 = sim.solver_report();
     let p0 = sim.phase_times();
     let t_sim0 = sim.time();
     let t0 = Instant::now();
@@ -58,6 +59,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     }
     let wall = t0.elapsed().as_secs_f64();
     let p1 = sim.phase_times();
+    let r1 = sim.solver_report();
     let n = (sim.fluid_count() + sim.boundary_count()) as f64;
     let sps = wall / steps as f64;
     let pss = n * steps as f64 / wall;
@@ -74,8 +76,21 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     // Same scene, steps and thread count give the same hash: an optimisation that claims
     // to keep the physics must keep it.
     println!("state hash {:016x}", sim.state_hash());
+    // The incompressible scheme's solver iterations per timed step.
+    let iters = match (r0, r1) {
+        (Some(a), Some(b)) => {
+            let (d, v) = (
+                (b.total_density_iterations - a.total_density_iterations) as f64 / steps as f64,
+                (b.total_divergence_iterations - a.total_divergence_iterations) as f64 / steps as f64,
+            );
+            println!("solver     DFSPH: {d:.2} constant-density + {v:.2} divergence iterations per step, {} solves at the cap", b.unconverged - a.unconverged);
+            format!("{{\"density\":{d:.3},\"divergence\":{v:.3}}}")
+        }
+        _ => "null".to_string(),
+    };
+    let scheme = if r1.is_some() { "dfsph" } else { "wcsph" };
     println!(
-        "{{\"scene\":\"{}\",\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{},\"state_hash\":\"{:016x}\"}}",
+        "{{\"scene\":\"{}\",\"scheme\":\"{scheme}\",\"mean_iterations\":{iters},\"particles\":{},\"fluid\":{nf},\"boundary\":{nb},\"threads\":{threads},\"steps\":{steps},\"wall_s\":{wall:.4},\"seconds_per_step\":{sps:.5},\"particle_steps_per_second\":{pss:.0},\"sim_seconds_per_wall_hour\":{per_hour:.3},\"mean_neighbours\":{:.2},\"neighbour_search_s\":{ns:.4},\"interactions_s\":{is:.4},\"integration_s\":{gs:.4},\"bytes_per_particle\":{},\"state_hash\":\"{:016x}\"}}",
         scene.scene.name,
         nf + nb,
         sim.mean_neighbours(),

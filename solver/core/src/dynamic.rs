@@ -71,6 +71,8 @@ pub trait DynSimulation: Send {
     fn boundary_positions(&self) -> Vec<([f64; 3], u16)>;
     /// Open-boundary zones: name, kind and state.
     fn open_boundary_states(&self) -> Vec<(String, crate::open_boundary::ZoneKind, crate::open_boundary::OpenBoundaryState)>;
+    /// The incompressible scheme's solver iterations and errors (None under WCSPH).
+    fn solver_report(&self) -> Option<crate::simulation::DfsphReport>;
 }
 
 /// A copy of the fluid state for post-processing.
@@ -172,9 +174,23 @@ impl<D: Dim> DynSimulation for Simulation<D> {
     fn open_boundary_states(&self) -> Vec<(String, crate::open_boundary::ZoneKind, crate::open_boundary::OpenBoundaryState)> {
         self.open_boundaries().map(|(s, st)| (s.name.clone(), s.kind, st.clone())).collect()
     }
+    fn solver_report(&self) -> Option<crate::simulation::DfsphReport> {
+        Simulation::solver_report(self)
+    }
     fn density_deviation_quantile(&self, q: f64) -> f64 {
         let rho0 = self.constants().rho0 as f64;
-        let mut d: Vec<f64> = self.fluid().rho.iter().map(|r| (*r as f64 / rho0 - 1.0).abs()).collect();
+        // Under DFSPH a density below rho0 is a support short of fluid (a free surface), not
+        // expansion: only compression counts.
+        let incompressible = self.is_incompressible();
+        let mut d: Vec<f64> = self
+            .fluid()
+            .rho
+            .iter()
+            .map(|r| {
+                let x = *r as f64 / rho0 - 1.0;
+                if incompressible { x.max(0.0) } else { x.abs() }
+            })
+            .collect();
         if d.is_empty() {
             return 0.0;
         }

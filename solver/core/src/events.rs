@@ -50,6 +50,18 @@ pub enum FailureKind {
     },
     /// No fluid particles remain.
     NoFluid,
+    /// A pressure solve of the incompressible scheme stopped at its iteration cap with its
+    /// error far above its tolerance.
+    SolverNotConverged {
+        /// Which solve ("constant density", "divergence").
+        solver: String,
+        /// Iterations taken.
+        iterations: u32,
+        /// Its final error (fraction of rho0).
+        error: f64,
+        /// Its tolerance (fraction of rho0).
+        tolerance: f64,
+    },
 }
 
 impl std::fmt::Display for FailureKind {
@@ -73,6 +85,12 @@ impl std::fmt::Display for FailureKind {
                 write!(f, "{lost} fluid particles left the domain (allowed {allowed})")
             }
             Self::NoFluid => write!(f, "no fluid particles remain"),
+            Self::SolverNotConverged { solver, iterations, error, tolerance } => write!(
+                f,
+                "the {solver} solve did not converge: error {:.3} % of rho0 after {iterations} iterations (tolerance {:.3} %)",
+                100.0 * error,
+                100.0 * tolerance
+            ),
         }
     }
 }

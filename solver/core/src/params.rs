@@ -137,6 +137,85 @@ pub enum Integrator {
     },
     /// Symplectic position-Verlet (predictor-corrector, two interactions per step).
     Symplectic,
+    /// Divergence-free SPH (Bender & Koschier 2015, 2017): an incompressible pressure scheme.
+    /// Pressure is not a function of density: each step solves for the pressure that keeps
+    /// the density at rho0 (the constant-density solver) and the velocity field divergence
+    /// free (the divergence solver), both warm-started from the last step, so the time step
+    /// follows the flow (`cfl` on the particle speed), not the sound speed. Walls are the
+    /// boundary particles with the fluid's pressure extrapolated to them (Adami et al. 2012).
+    /// 2D, Wendland C2 kernel, no shifting, SPS, no-slip or open boundaries so far (the scene
+    /// validation refuses the rest by name). See `simulation::dfsph`.
+    Dfsph(DfsphParams),
+}
+
+/// Settings of the DFSPH scheme ([`Integrator::Dfsph`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DfsphParams {
+    /// Largest average density error the constant-density solver accepts, as a fraction of
+    /// rho0 (-), in (0, 0.05], default 0.001 (0.1 %, Bender & Koschier 2017).
+    #[serde(default = "default_density_tolerance")]
+    pub density_tolerance: f64,
+    /// Largest average density change per step the divergence solver accepts,
+    /// `mean(drho/dt) dt / rho0` (-), in (0, 0.1], default 0.001.
+    #[serde(default = "default_divergence_tolerance")]
+    pub divergence_tolerance: f64,
+    /// Iteration cap of each solver (-), in [2, 10000], default 100. A solve that reaches it
+    /// above its tolerance is reported (`Simulation::solver_report`); one whose error is still
+    /// above `fail_factor` times the tolerance fails the run.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u32,
+    /// A solve left above this many times its tolerance at the iteration cap fails the run
+    /// (-), in [1, 1000], default 10.
+    #[serde(default = "default_fail_factor")]
+    pub fail_factor: f64,
+    /// Run the divergence solver (default true). Off, the scheme is the constant-density
+    /// solver alone (as IISPH and PCISPH), with more density noise.
+    #[serde(default = "default_true")]
+    pub divergence: bool,
+    /// Courant number on the particle speed: `dt <= cfl dp / max|v|` (-), in (0, 1], default
+    /// 0.4; the force limit `dt <= cfl sqrt(h / max|a|)` and the viscous limit also apply.
+    #[serde(default = "default_dfsph_cfl")]
+    pub cfl: f64,
+    /// Largest step (s), in (0, 1], default 0.005.
+    #[serde(default = "default_max_dt")]
+    pub max_dt: f64,
+}
+
+fn default_density_tolerance() -> f64 {
+    0.001
+}
+fn default_divergence_tolerance() -> f64 {
+    0.001
+}
+fn default_max_iterations() -> u32 {
+    100
+}
+fn default_fail_factor() -> f64 {
+    10.0
+}
+fn default_true() -> bool {
+    true
+}
+fn default_dfsph_cfl() -> f64 {
+    0.4
+}
+fn default_max_dt() -> f64 {
+    0.005
+}
+
+impl Default for DfsphParams {
+    fn default() -> Self {
+        Self {
+            density_tolerance: default_density_tolerance(),
+            divergence_tolerance: default_divergence_tolerance(),
+            max_iterations: default_max_iterations(),
+            fail_factor: default_fail_factor(),
+            divergence: true,
+            cfl: default_dfsph_cfl(),
+            max_dt: default_max_dt(),
+        }
+    }
 }
 
 fn default_euler_every() -> u32 {

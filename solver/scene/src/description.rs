@@ -9,7 +9,7 @@ use pumpsph_core::validate::range_violation;
 use pumpsph_geometry::shapes::Shape;
 use pumpsph_core::kernels::KernelKind;
 use pumpsph_core::measure::{Section, SectionShape};
-use pumpsph_core::params::{Checks, DensityDiffusion, Integrator, Shifting, TimeStep, Viscosity};
+use pumpsph_core::params::{Checks, DensityDiffusion, Integrator, Shifting, ShiftingMode, TimeStep, Viscosity};
 
 /// A whole scene file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -630,6 +630,46 @@ impl Scene {
         if let Integrator::Verlet { euler_every } = n.integrator {
             if euler_every == 0 {
                 return Err(c.err("numerics.integrator.euler_every", 0, "must be >= 1"));
+            }
+        }
+        if let Integrator::Dfsph(q) = n.integrator {
+            c.range("numerics.integrator.density_tolerance", q.density_tolerance, 0.0, 0.05, true)?;
+            c.range("numerics.integrator.divergence_tolerance", q.divergence_tolerance, 0.0, 0.1, true)?;
+            c.range("numerics.integrator.max_iterations", q.max_iterations as f64, 2.0, 10000.0, false)?;
+            c.range("numerics.integrator.fail_factor", q.fail_factor, 1.0, 1000.0, false)?;
+            c.range("numerics.integrator.cfl", q.cfl, 0.0, 1.0, true)?;
+            c.range("numerics.integrator.max_dt", q.max_dt, 0.0, 1.0, true)?;
+            // What the incompressible scheme does not (yet) carry: refused by name rather than
+            // ignored.
+            if d != 2 {
+                return Err(c.err(
+                    "scene.dimensions",
+                    d,
+                    "must be 2 with scheme = \"dfsph\" (in 3D its Jacobi iteration diverges at h = sqrt(3) dp and fails the still-water column at smaller h; 3D is WCSPH-only so far)",
+                ));
+            }
+            if n.kernel != KernelKind::WendlandC2 {
+                return Err(c.err(
+                    "numerics.kernel",
+                    format!("{:?}", n.kernel),
+                    "must be \"wendland_c2\" with scheme = \"dfsph\" (under its positive pressure the cubic spline's pairing instability blows up still water within a second)",
+                ));
+            }
+            let p = &self.physics;
+            if p.shifting.mode != ShiftingMode::None {
+                return Err(c.err("physics.shifting.mode", format!("{:?}", p.shifting.mode), "must be \"none\" with scheme = \"dfsph\" (DFSPH keeps its particles ordered without shifting)"));
+            }
+            if let Viscosity::Laminar { sps: true, .. } = p.viscosity {
+                return Err(c.err("physics.viscosity.sps", true, "must be false with scheme = \"dfsph\" (the SPS model is WCSPH-only so far)"));
+            }
+            if let Viscosity::Laminar { no_slip: true, .. } = p.viscosity {
+                return Err(c.err("physics.viscosity.no_slip", true, "must be false with scheme = \"dfsph\" (no-slip ghost velocities are WCSPH-only so far)"));
+            }
+            if p.tensile_correction {
+                return Err(c.err("physics.tensile_correction", true, "must be false with scheme = \"dfsph\" (its pressure is never negative)"));
+            }
+            if !self.open_boundaries.is_empty() {
+                return Err(c.err("open_boundaries", self.open_boundaries.len(), "must be empty with scheme = \"dfsph\" (inlets and outlets are WCSPH-only so far)"));
             }
         }
         c.range("numerics.dt_min", n.dt_min, 0.0, 1.0, false)?;

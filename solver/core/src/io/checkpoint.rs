@@ -80,6 +80,12 @@ fn arrays<D: Dim>(sim: &Simulation<D>) -> Vec<u8> {
     let mut buf = Vec::new();
     put_set(&mut buf, &sim.fluid);
     put_set(&mut buf, &sim.bound);
+    if sim.is_incompressible() {
+        // The DFSPH warm starts, one per fluid particle (empty before the first step).
+        for v in [&sim.dfsph.kappa, &sim.dfsph.kappa_v] {
+            put_block(&mut buf, &v.iter().flat_map(|r| r.to_le_bytes()).collect::<Vec<u8>>());
+        }
+    }
     buf
 }
 
@@ -269,6 +275,15 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     }
     let fluid = read_set::<D>(&mut r)?;
     let bound = read_set::<D>(&mut r)?;
+    let mut dfsph = crate::simulation::DfsphCheckpoint::default();
+    if sim.is_incompressible() {
+        let kappa: Vec<Real> = r.f32s(1)?.iter().map(|v| v[0]).collect();
+        let kappa_v: Vec<Real> = r.f32s(1)?.iter().map(|v| v[0]).collect();
+        if kappa.len() != kappa_v.len() || !(kappa.is_empty() || kappa.len() == fluid.len()) {
+            return Err(r.err("DFSPH warm-start arrays do not match the fluid particles"));
+        }
+        dfsph = crate::simulation::DfsphCheckpoint { kappa, kappa_v };
+    }
     if r.at != r.bytes.len() {
         return Err(r.err("trailing bytes after the particle arrays"));
     }
@@ -277,6 +292,7 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
     }
     sim.fluid = fluid;
     sim.bound = bound;
+    sim.restore_dfsph(dfsph);
     sim.bodies = meta.bodies;
     sim.run = meta.run;
     sim.open = meta.open;

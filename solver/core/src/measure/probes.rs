@@ -83,7 +83,7 @@ fn wall_probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &
                 let xf = f.pos64[i].to3();
                 let lift: f64 = (0..3).map(|a| g[a] * (xw[a] - xf[a])).sum();
                 acc.0 += w;
-                acc.1 += w * (c.pressure(f.rho[i]) as f64 + rho * lift);
+                acc.1 += w * (sim.fluid_pressure(i) as f64 + rho * lift);
                 let v = f.vel[i].to3();
                 for (a, vj) in acc.2.iter_mut().zip(v) {
                     *a += w * vj as f64;
@@ -131,7 +131,7 @@ fn probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &K) ->
                 if r2 < s2 {
                     let w = k.w(r2.sqrt()) as f64 * (c.mass / f.rho[i]) as f64;
                     acc.0 += w;
-                    acc.1 += w * c.pressure(f.rho[i]) as f64;
+                    acc.1 += w * sim.fluid_pressure(i) as f64;
                     let v = f.vel[i].to3();
                     for (a, vj) in acc.2.iter_mut().zip(v) {
                         *a += w * vj as f64;

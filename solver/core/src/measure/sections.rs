@@ -160,7 +160,7 @@ pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
                     let vol = (c.mass / f.rho[i]) as f64;
                     acc.0 += vol;
                     acc.1 += vol * dot3([v[0] as f64, v[1] as f64, v[2] as f64], n);
-                    acc.2 += vol * c.pressure(f.rho[i]) as f64;
+                    acc.2 += vol * sim.fluid_pressure(i) as f64;
                     acc.3 += 1;
                 }
                 acc

@@ -48,7 +48,11 @@ impl<D: Dim> Simulation<D> {
         }
         let rho0 = self.consts.rho0 as f64;
         let [lo, hi] = self.setup.checks.density_band;
-        let (min, max) = (lo * rho0, hi * rho0);
+        // Under DFSPH the density is a kernel sum: a splash or a free surface lacks
+        // neighbours and reads low by geometry, not by tension, so only the upper bound (the
+        // solver's failure to hold rho0) applies.
+        let min = if self.is_incompressible() { f64::NEG_INFINITY } else { lo * rho0 };
+        let max = hi * rho0;
         if let Some(i) = f.rho.par_iter().position_first(|&r| (r as f64) < min || (r as f64) > max) {
             return Err(self.fail(FailureKind::DensityOutOfBand { particle: f.id[i], density: f.rho[i] as f64, min, max }));
         }

@@ -17,15 +17,23 @@ impl<D: Dim> Simulation<D> {
         let rho0 = self.consts.rho0 as f64;
         let f = &self.fluid;
         let grid = &self.grid;
+        // Under DFSPH the density is a kernel sum, low by geometry wherever the support is not
+        // full of fluid (a free surface, a splash): only the particles with a full support
+        // (rho >= 0.95 rho0, the divergence solver's interior) and their interior neighbours
+        // count.
+        let interior = |i: usize| !self.is_incompressible() || f.rho[i] as f64 >= 0.95 * rho0;
         let mut d: Vec<f64> = (0..f.len())
             .into_par_iter()
             .map(|a| {
+                if !interior(a) {
+                    return 0.0;
+                }
                 let rows = grid.rows::<D>(grid.fluid_cell[a], &grid.fluid_start);
                 let (mut sw, mut sr) = (0.0f64, 0.0f64);
                 for r in 0..rows.len {
                     let (s, e) = rows.ranges[r];
                     for b in s as usize..e as usize {
-                        if b == a {
+                        if b == a || !interior(b) {
                             continue;
                         }
                         let r2 = (f.pos[a] - (f.pos[b] + rows.shifts[r])).length_squared();
@@ -72,6 +80,6 @@ impl<D: Dim> Simulation<D> {
 
     /// Per-particle pressure of the fluid (Pa), in storage order.
     pub fn fluid_pressures(&self) -> Vec<Real> {
-        self.fluid.rho.iter().map(|&r| self.consts.pressure(r)).collect()
+        (0..self.fluid.len()).map(|i| self.fluid_pressure(i)).collect()
     }
 }

@@ -12,6 +12,7 @@ impl<D: Dim> Simulation<D> {
         let mut grid = CellGrid::plan(D::D, self.consts.support as f64, lo, hi, &self.setup.periodicity)?;
         let (order, cells, start, _) = grid.sort_set(&self.fluid.pos, D::D);
         self.fluid.permute(&order);
+        self.dfsph.permute(&order);
         grid.fluid_cell = cells;
         grid.fluid_start = start;
         let (order, cells, start, inside) = grid.sort_set(&self.bound.pos, D::D);

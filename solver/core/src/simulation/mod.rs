@@ -44,12 +44,16 @@ macro_rules! views {
 }
 
 mod checks;
+mod dfsph;
 mod diagnostics;
 mod forces;
 mod integrators;
 mod motion;
 mod shifting;
 mod time_step;
+
+pub use dfsph::DfsphReport;
+pub(crate) use dfsph::DfsphCheckpoint;
 
 #[cfg(test)]
 mod tests;
@@ -143,6 +147,8 @@ pub struct Simulation<D: Dim> {
     xyz_f: Coords,
     xyz_b: Coords,
     times: PhaseTimes,
+    /// The DFSPH scheme's per-particle state (empty under WCSPH).
+    pub(crate) dfsph: dfsph::DfsphState,
 }
 
 impl<D: Dim> Simulation<D> {
@@ -177,6 +183,7 @@ impl<D: Dim> Simulation<D> {
             xyz_f: Coords::default(),
             xyz_b: Coords::default(),
             times: PhaseTimes::default(),
+            dfsph: dfsph::DfsphState::default(),
         })
     }
 
@@ -414,9 +421,29 @@ impl<D: Dim> Simulation<D> {
         self.fluid_out.iter().map(|o| o.neighbours as f64).sum::<f64>() / self.fluid_out.len() as f64
     }
 
-    /// Pressure of a density (Pa), by the scene's equation of state.
+    /// Pressure of a density (Pa), by the scene's equation of state (WCSPH).
     pub fn pressure_of(&self, rho: Real) -> Real {
         self.consts.pressure(rho)
+    }
+
+    /// Pressure of fluid particle `i` (Pa): by the equation of state under WCSPH, the last
+    /// pressure solve's under DFSPH (the equation of state before the first step).
+    #[inline]
+    pub fn fluid_pressure(&self, i: usize) -> Real {
+        match self.dfsph.pressure.get(i) {
+            Some(&p) if self.is_incompressible() => p,
+            _ => self.consts.pressure(self.fluid.rho[i]),
+        }
+    }
+
+    /// Whether the scheme is incompressible (DFSPH): pressure does not follow density.
+    pub fn is_incompressible(&self) -> bool {
+        matches!(self.setup.numerics.integrator, Integrator::Dfsph(_))
+    }
+
+    /// The DFSPH solvers' iterations and errors (None under WCSPH).
+    pub fn solver_report(&self) -> Option<DfsphReport> {
+        self.is_incompressible().then_some(self.dfsph.report)
     }
 
     /// Advance one time step.
@@ -433,6 +460,7 @@ impl<D: Dim> Simulation<D> {
         match self.setup.numerics.integrator {
             Integrator::Verlet { euler_every } => self.step_verlet(euler_every)?,
             Integrator::Symplectic => self.step_symplectic()?,
+            Integrator::Dfsph(p) => self.step_dfsph(p)?,
         }
         let t0 = Instant::now();
         self.remove_escaped(&mut events)?;
@@ -450,14 +478,7 @@ impl<D: Dim> Simulation<D> {
     pub(crate) fn interact_impl(&mut self) -> Result<()> {
         self.build_grid()?;
         let t0 = Instant::now();
-        // Prescribed boundary velocities (the commanded motion applies from this step on).
-        for i in 0..self.bound.len() {
-            let b = &self.bodies[self.bound.body[i] as usize];
-            if b.kind == BodyMotionKind::Moving && !b.open_boundary {
-                let v = b.point_velocity(self.bound.pos64[i].to3());
-                self.bound.vel[i] = D::narrow(D::P::from3(v));
-            }
-        }
+        self.set_boundary_velocities();
         let c = self.consts;
         self.press_f.resize(self.fluid.len(), 0.0);
         self.inv_rho_f.resize(self.fluid.len(), 0.0);
@@ -493,6 +514,17 @@ impl<D: Dim> Simulation<D> {
         Ok(())
     }
 
+    /// Prescribed boundary velocities (the commanded motion applies from this step on).
+    pub(super) fn set_boundary_velocities(&mut self) {
+        for i in 0..self.bound.len() {
+            let b = &self.bodies[self.bound.body[i] as usize];
+            if b.kind == BodyMotionKind::Moving && !b.open_boundary {
+                let v = b.point_velocity(self.bound.pos64[i].to3());
+                self.bound.vel[i] = D::narrow(D::P::from3(v));
+            }
+        }
+    }
+
     /// Keep only the boundary particles `keep` (ascending indices), with their interaction
     /// outputs, so that `bound_out[i]` (the loads that snapshots write) still belongs to
     /// `bound[i]`.
@@ -507,6 +539,7 @@ impl<D: Dim> Simulation<D> {
     pub(crate) fn retain_fluid(&mut self, keep: &[u32]) {
         let out: Vec<FluidOut<D>> = keep.iter().map(|&i| self.fluid_out.get(i as usize).copied().unwrap_or_default()).collect();
         self.fluid.permute(keep);
+        self.dfsph.permute(keep);
         self.fluid_out = out;
     }
 

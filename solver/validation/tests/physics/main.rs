@@ -16,6 +16,7 @@ mod common;
 
 mod body_loads;
 mod density_diffusion;
+mod dfsph;
 mod open_boundaries;
 mod poiseuille_couette;
 mod pump_2d;
@@ -23,4 +24,4 @@ mod pump_3d;
 mod shifting_drift;
 mod still_water;
 mod wall_probes;
-mod validation_coarse;
+pub(crate) mod validation_coarse;
