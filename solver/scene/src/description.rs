@@ -641,13 +641,6 @@ impl Scene {
             c.range("numerics.integrator.max_dt", q.max_dt, 0.0, 1.0, true)?;
             // What the incompressible scheme does not (yet) carry: refused by name rather than
             // ignored.
-            if d != 2 {
-                return Err(c.err(
-                    "scene.dimensions",
-                    d,
-                    "must be 2 with scheme = \"dfsph\" (in 3D its Jacobi iteration diverges at h = sqrt(3) dp and fails the still-water column at smaller h; 3D is WCSPH-only so far)",
-                ));
-            }
             if n.kernel != KernelKind::WendlandC2 {
                 return Err(c.err(
                     "numerics.kernel",

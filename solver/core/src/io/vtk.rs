@@ -43,7 +43,10 @@ pub fn write_particles<D: Dim>(sim: &Simulation<D>, w: &mut dyn Write) -> io::Re
         buf.extend_from_slice(&r.to_be_bytes());
     }
     buf.extend_from_slice(b"\nSCALARS pressure float 1\nLOOKUP_TABLE default\n");
-    for r in f.rho.iter().chain(&b.rho) {
+    for i in 0..f.len() {
+        buf.extend_from_slice(&sim.fluid_pressure(i).to_be_bytes());
+    }
+    for r in &b.rho {
         buf.extend_from_slice(&sim.pressure_of(*r).to_be_bytes());
     }
     buf.extend_from_slice(b"\nSCALARS kind int 1\nLOOKUP_TABLE default\n");

@@ -11,9 +11,11 @@
 //!    the pressure system, with `G_a` the sum of `m grad W` over all neighbours and `G_b` its
 //!    wall part;
 //! 2. the divergence solver on the current velocities: projected, relaxed Jacobi iterations
-//!    (Ihmsen et al. 2014's relaxation 0.5) on `beta_a >= 0`,
+//!    on `beta_a >= 0` (relaxation `omega = 1.5 / lambda_max`, at most 0.5, with
+//!    `lambda_max` the pressure system's largest eigenvalue over its diagonal on the lattice:
+//!    Ihmsen et al. 2014's 0.5 in 2D, 0.16 in 3D at h = sqrt(3) dp),
 //!    `dv_a = -c sum_f m (beta_a + beta_f) grad W_af - c sum_b m (beta_a + beta_b) grad W_ab`,
-//!    `beta_a += 0.5 alpha_a Drho_a/Dt`, until the mean compression rate, times the step, is
+//!    `beta_a += omega alpha_a Drho_a/Dt`, until the mean compression rate, times the step, is
 //!    under `divergence_tolerance` rho0 (particles with less than 0.95 rho0 about them, at a
 //!    free surface, are left out); the walls' prescribed velocities enter `Drho/Dt`;
 //! 3. the explicit forces (gravity, the scene's viscosity model with the walls as particles)
@@ -42,9 +44,11 @@
 //! are what the wall terms of both solvers and of the viscosity did to the fluid, with the
 //! sign flipped.
 //!
-//! Where it fails (measured on 2D still water, dp 1 cm): with the cubic spline at
-//! h = sqrt(2) dp the positive pressure drives the pairing instability and the run blows up
-//! within a second, so the scheme requires the Wendland C2 kernel (scene validation says so).
+//! Where it fails (measured on still water, dp 1 cm): with the cubic spline at h = sqrt(2) dp
+//! the positive pressure drives the pairing instability and the run blows up within a second,
+//! so the scheme requires the Wendland C2 kernel (scene validation says so); in 3D at smaller
+//! supports than h = sqrt(3) dp the column ends short of its hydrostatic pressure (-2.4 % at
+//! h = 1.3 dp, -38 % at 1.04 dp).
 //!
 //! A solve that reaches `max_iterations` above its tolerance is counted and reported
 //! ([`DfsphReport`]); one still above `fail_factor` times its tolerance fails the run
@@ -55,9 +59,13 @@ use crate::math::det_fold;
 use crate::equations::{artificial_viscosity, laminar_lo_shao2002};
 use crate::params::DfsphParams;
 
-/// Relaxation of the Jacobi iterations (Ihmsen et al. 2014 use 0.5 for IISPH): 0.8 and 1
-/// diverge in the first step of still water (the diagonal's wall terms are approximate).
-const OMEGA: Real = 0.5;
+/// `omega lambda_max` of the relaxed Jacobi iterations, with `lambda_max` the largest
+/// eigenvalue of the pressure system over its diagonal on the lattice (see
+/// [`lattice_lambda_max`]). The iteration diverges above 2; 1.5 gives Ihmsen et al. (2014)'s
+/// relaxation 0.5 in 2D at h = sqrt(2) dp (lambda_max 2.99), where 0.8 and 1.0 diverged in
+/// the first step of still water, and 0.16 in 3D at h = sqrt(3) dp (lambda_max 9.4), where
+/// 0.5 diverged.
+const OMEGA_LAMBDA: f64 = 1.5;
 
 /// Weight of the warm start (both solvers), applied only where the particle is about to
 /// compress, as SPlisHSPlasH does. The full last solution (1.0) gave still water +10 % at the
@@ -126,6 +134,54 @@ pub(crate) struct DfsphState {
     /// kernel-gradient correction (Bonet & Lok 1999) taken once, for the lattice, instead of
     /// per particle.
     pub grad_scale: Real,
+    /// The Jacobi relaxation, `OMEGA_LAMBDA / lambda_max` of the lattice, at most 0.5.
+    pub omega: Real,
+}
+
+/// The largest eigenvalue of the pressure system over its diagonal for a periodic lattice of
+/// spacing `dp` (the bulk, no walls). For `beta = exp(i k.x)` the system gives
+/// `|g(k)|^2 / sum_j |grad W_j|^2` with `g(k) = sum_j sin(k.x_j) grad W_j`; the maximum over a
+/// 24^D grid of the Brillouin zone. It grows with the neighbour count: 2.99 in 2D at
+/// h = sqrt(2) dp, 9.4 in 3D at h = sqrt(3) dp.
+fn lattice_lambda_max<K: Kernel>(k: &K, dim: usize, dp: f64) -> f64 {
+    let n = (k.support() as f64 / dp).ceil() as i64 + 1;
+    let zr = if dim == 3 { -n..=n } else { 0..=0 };
+    let mut pts: Vec<([f64; 3], f64)> = Vec::new();
+    let mut diag = 0.0;
+    for z in zr {
+        for y in -n..=n {
+            for x in -n..=n {
+                let r = [x as f64 * dp, y as f64 * dp, z as f64 * dp];
+                let rr = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+                if rr == 0.0 || rr >= k.support() as f64 {
+                    continue;
+                }
+                let f = k.grad_factor(rr as Real) as f64;
+                diag += f * f * rr * rr;
+                pts.push((r, f));
+            }
+        }
+    }
+    let m = 24usize;
+    let kz = if dim == 3 { m } else { 1 };
+    let step = 2.0 * std::f64::consts::PI / (m as f64 * dp);
+    let mut best = 0.0f64;
+    for iz in 0..kz {
+        for iy in 0..m {
+            for ix in 0..m {
+                let kv = [ix as f64 * step, iy as f64 * step, iz as f64 * step];
+                let mut g = [0.0f64; 3];
+                for (r, f) in &pts {
+                    let s = (kv[0] * r[0] + kv[1] * r[1] + kv[2] * r[2]).sin() * f;
+                    for a in 0..3 {
+                        g[a] += s * r[a];
+                    }
+                }
+                best = best.max(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            }
+        }
+    }
+    if diag > 0.0 { best / diag } else { 1.0 }
 }
 
 /// The pressure gradient's first moment over the lattice, `-sum_k V fac(r_k) x_k^2` along
@@ -332,6 +388,7 @@ impl<D: Dim> Simulation<D> {
             let sum = lattice_sum(k, D::D, dp);
             self.dfsph.mass = (self.consts.mass as f64 / sum) as Real;
             self.dfsph.grad_scale = (1.0 / lattice_moment(k, D::D, dp, sum)) as Real;
+            self.dfsph.omega = (OMEGA_LAMBDA / lattice_lambda_max(k, D::D, dp)).min(0.5) as Real;
         }
         if self.dfsph.kappa.is_empty() {
             // First step: the warm start begins from the initial densities' pressure (a
@@ -614,6 +671,7 @@ impl<D: Dim> Simulation<D> {
         // (clamping each increment at 0 instead leaves the over-push in the flow and feeds an
         // instability: still water blew up within a second). The residual is the rate that is
         // left to remove, bounded below by what the particle's pressure can still release.
+        let omega = self.dfsph.omega;
         let mut inc = vec![0.0 as Real; nf];
         let mut res = vec![0.0 as Real; nf];
         let mut it = 0u32;
@@ -640,7 +698,7 @@ impl<D: Dim> Simulation<D> {
                     }
                     let al = fr.alpha[a];
                     let x = rate(drho, a);
-                    let new_total = (tot[a] + OMEGA * al * x).max(0.0);
+                    let new_total = (tot[a] + omega * al * x).max(0.0);
                     *d = new_total - tot[a];
                     *r = x.max(0.0);
                 });

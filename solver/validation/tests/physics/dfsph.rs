@@ -1,6 +1,6 @@
-//! The incompressible scheme (DFSPH) on the WCSPH scheme's cases: still water (hydrostatic
-//! pressure, spurious speed, the tank carrying the weight), a dam break against Martin &
-//! Moyce, and a bit-identical restart.
+//! The incompressible scheme (DFSPH) on the WCSPH scheme's cases: still water in 2D and 3D
+//! (hydrostatic pressure, a corner tap, spurious speed, the tank carrying the weight), a dam
+//! break against Martin & Moyce, and a bit-identical restart.
 
 use pumpsph_core::measure::ProbeMode;
 use pumpsph_core::kernels::KernelKind;
@@ -114,4 +114,12 @@ fn dfsph_restart_continues_bit_for_bit() {
     }
     assert_eq!(a.state_hash(), b.state_hash(), "restart diverged");
     assert_eq!(a.step_count(), 80);
+}
+
+#[test]
+fn dfsph_still_water_3d_is_hydrostatic_within_1_percent() {
+    let (err, tap, v, _, _) = still("validation/still_water_3d.toml", 0.195, 0.02, [-0.005, -0.005, -0.005], |_| {});
+    assert!(err.abs() < 0.01, "bottom pressure {:+.2} %", 100.0 * err);
+    assert!(tap.abs() < 0.02, "corner tap {:+.2} %", 100.0 * tap);
+    assert!(v < 0.01, "late rms speed {:.2} % of sqrt(gH)", 100.0 * v);
 }
