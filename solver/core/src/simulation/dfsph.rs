@@ -138,29 +138,45 @@ pub(crate) struct DfsphState {
     pub omega: Real,
 }
 
+/// The nodes of a square (cubic) lattice of spacing `dp` in the box of half-width
+/// `ceil(support / dp) + 1` spacings about a node (the node included), in z, y, x order: the
+/// neighbourhood the lattice calibrations below sum over, as integer offsets.
+fn lattice_nodes<K: Kernel>(k: &K, dim: usize, dp: f64) -> Vec<[i64; 3]> {
+    let n = (k.support() as f64 / dp).ceil() as i64 + 1;
+    let zr = if dim == 3 { -n..=n } else { 0..=0 };
+    let mut nodes = Vec::new();
+    for z in zr {
+        for y in -n..=n {
+            for x in -n..=n {
+                nodes.push([x, y, z]);
+            }
+        }
+    }
+    nodes
+}
+
+/// The distance of lattice node `n` from the origin (m).
+fn node_distance(n: &[i64; 3], dp: f64) -> f64 {
+    ((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) as f64).sqrt() * dp
+}
+
 /// The largest eigenvalue of the pressure system over its diagonal for a periodic lattice of
 /// spacing `dp` (the bulk, no walls). For `beta = exp(i k.x)` the system gives
 /// `|g(k)|^2 / sum_j |grad W_j|^2` with `g(k) = sum_j sin(k.x_j) grad W_j`; the maximum over a
 /// 24^D grid of the Brillouin zone. It grows with the neighbour count: 2.99 in 2D at
 /// h = sqrt(2) dp, 9.4 in 3D at h = sqrt(3) dp.
 fn lattice_lambda_max<K: Kernel>(k: &K, dim: usize, dp: f64) -> f64 {
-    let n = (k.support() as f64 / dp).ceil() as i64 + 1;
-    let zr = if dim == 3 { -n..=n } else { 0..=0 };
     let mut pts: Vec<([f64; 3], f64)> = Vec::new();
     let mut diag = 0.0;
-    for z in zr {
-        for y in -n..=n {
-            for x in -n..=n {
-                let r = [x as f64 * dp, y as f64 * dp, z as f64 * dp];
-                let rr = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-                if rr == 0.0 || rr >= k.support() as f64 {
-                    continue;
-                }
-                let f = k.grad_factor(rr as Real) as f64;
-                diag += f * f * rr * rr;
-                pts.push((r, f));
-            }
+    for n in lattice_nodes(k, dim, dp) {
+        let r = [n[0] as f64 * dp, n[1] as f64 * dp, n[2] as f64 * dp];
+        let rr = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        if rr == 0.0 || rr >= k.support() as f64 {
+            continue;
         }
+        let f = k.grad_factor(rr as Real) as f64;
+        diag += f * f * rr * rr;
+        pts.push((r, f));
     }
     let m = 24usize;
     let kz = if dim == 3 { m } else { 1 };
@@ -187,35 +203,17 @@ fn lattice_lambda_max<K: Kernel>(k: &K, dim: usize, dp: f64) -> f64 {
 /// The pressure gradient's first moment over the lattice, `-sum_k V fac(r_k) x_k^2` along
 /// one axis, with `V = dp^D / S`.
 fn lattice_moment<K: Kernel>(k: &K, dim: usize, dp: f64, s: f64) -> f64 {
-    let n = (k.support() as f64 / dp).ceil() as i64 + 1;
-    let zr = if dim == 3 { -n..=n } else { 0..=0 };
-    let mut m = 0.0;
-    for z in zr {
-        for y in -n..=n {
-            for x in -n..=n {
-                let r = ((x * x + y * y + z * z) as f64).sqrt() * dp;
-                let xx = x as f64 * dp;
-                m -= k.grad_factor(r as Real) as f64 * xx * xx;
-            }
-        }
-    }
+    let m = lattice_nodes(k, dim, dp).iter().fold(0.0, |m, n| {
+        let x = n[0] as f64 * dp;
+        m - k.grad_factor(node_distance(n, dp) as Real) as f64 * x * x
+    });
     m * dp.powi(dim as i32) / s
 }
 
 /// The kernel sum `sum_k W(x_k) dp^D` over a square (cubic) lattice of spacing `dp` around a
 /// node, the node included.
 fn lattice_sum<K: Kernel>(k: &K, dim: usize, dp: f64) -> f64 {
-    let n = (k.support() as f64 / dp).ceil() as i64 + 1;
-    let zr = if dim == 3 { -n..=n } else { 0..=0 };
-    let mut s = 0.0;
-    for z in zr {
-        for y in -n..=n {
-            for x in -n..=n {
-                let r = ((x * x + y * y + z * z) as f64).sqrt() * dp;
-                s += k.w(r as Real) as f64;
-            }
-        }
-    }
+    let s = lattice_nodes(k, dim, dp).iter().fold(0.0, |s, n| s + k.w(node_distance(n, dp) as Real) as f64);
     s * dp.powi(dim as i32)
 }
 
@@ -352,8 +350,6 @@ impl<D: Dim> Default for NeighbourRowsCache<D> {
 struct Frame<D: Dim> {
     ff: Pairs<D::V>,
     fb: Pairs<D::V>,
-    /// The mass each active boundary particle weighs with (kg; per unit depth in 2D).
-    psi: Vec<Real>,
     /// `alpha_a`, the inverse of the pressure system's diagonal.
     alpha: Vec<Real>,
     /// Whether the divergence solver includes the particle (enough of its support filled).
@@ -367,6 +363,24 @@ struct Frame<D: Dim> {
     lift: Vec<Real>,
 }
 
+impl<D: Dim> Frame<D> {
+    /// `Drho_a/Dt` with the fluid at velocities `v` and the walls at `vb`, particles of mass
+    /// `m`.
+    #[inline]
+    fn drho_dt(&self, a: usize, m: Real, v: &[D::V], vb: &[D::V]) -> Real {
+        let va = v[a];
+        let mut drho = 0.0;
+        for q in self.ff.range(a) {
+            drho += m * (va - v[self.ff.j[q] as usize]).dot(self.ff.grad[q]);
+        }
+        for q in self.fb.range(a) {
+            let b = self.fb.j[q] as usize;
+            drho += m * (va - vb.get(b).copied().unwrap_or(D::V::ZERO)).dot(self.fb.grad[q]);
+        }
+        drho
+    }
+}
+
 impl<D: Dim> Simulation<D> {
     /// One DFSPH step (see the module notes).
     pub(super) fn step_dfsph(&mut self, prm: DfsphParams) -> Result<()> {
@@ -374,11 +388,10 @@ impl<D: Dim> Simulation<D> {
         let t0 = Instant::now();
         self.set_boundary_velocities();
         let h = self.consts.h;
-        let r = match self.setup.numerics.kernel {
+        match self.setup.numerics.kernel {
             KernelKind::CubicSpline => self.dfsph_with(&CubicSpline::new(h, D::D), prm, t0),
             KernelKind::WendlandC2 => self.dfsph_with(&WendlandC2::new(h, D::D), prm, t0),
-        };
-        r
+        }
     }
 
     fn dfsph_with<K: Kernel>(&mut self, k: &K, prm: DfsphParams, t0: Instant) -> Result<()> {
@@ -409,7 +422,7 @@ impl<D: Dim> Simulation<D> {
         let vb: Vec<D::V> = self.bound.vel[..na].to_vec();
         let mut report = self.dfsph.report;
         // 2. Divergence solver, with the last step's size as the scale of its error.
-        let dt_prev = if self.run.dt > 0.0 { self.run.dt } else { prm.max_dt.min(self.flow_dt(k, &frame, &prm, &vec![D::V::ZERO; nf])) };
+        let dt_prev = if self.run.dt > 0.0 { self.run.dt } else { prm.max_dt.min(self.flow_dt(&prm, &vec![D::V::ZERO; nf])) };
         let mut beta_v_total = vec![0.0 as Real; nf];
         let mut wall_v_total = vec![0.0 as Real; na];
         if prm.divergence {
@@ -433,10 +446,10 @@ impl<D: Dim> Simulation<D> {
             report.divergence_error = 0.0;
         }
         // 3. Explicit forces and the step.
-        let (ace, visc_b) = self.dfsph_explicit(k, &frame, &vb);
+        let (ace, visc_b) = self.dfsph_explicit(&frame, &vb);
         let dt = match self.setup.numerics.time_step {
             TimeStep::Fixed { dt } => dt,
-            TimeStep::Variable { .. } => self.flow_dt(k, &frame, &prm, &ace),
+            TimeStep::Variable { .. } => self.flow_dt(&prm, &ace),
         };
         #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN step must fail too
         if !(dt >= self.setup.numerics.dt_min) {
@@ -502,12 +515,12 @@ impl<D: Dim> Simulation<D> {
         let ff = build_pairs::<D, K>(k, grid, &self.fluid.pos, &grid.fluid_cell, &self.fluid.pos, &grid.fluid_start, true);
         let fb = build_pairs::<D, K>(k, grid, &self.fluid.pos, &grid.fluid_cell, &self.bound.pos, &grid.bound_start, false);
         // The walls are lattices of at least a support's thickness (the scenes build them for
-        // the dynamic boundary condition), so each wall particle stands for the volume of a
-        // lattice node, like frozen fluid: `psi_b = rho0 dp^D / S = m`. Akinci et al.'s
-        // `V_b = 1 / sum_k W_bk` is for one-layer walls: on a thick wall it doubles the inner
-        // layer's weight (that layer has no wall on its fluid side) and the solver pushes the
-        // fluid off every wall (measured: 25 kPa at the bottom of a 0.3 m column).
-        let psi: Vec<Real> = vec![m; na];
+        // the dynamic boundary condition), so each wall particle stands for a lattice node,
+        // like frozen fluid, and weighs the fluid's mass `m` in every sum. Akinci et al.'s
+        // volume `V_b = 1 / sum_k W_bk` is for one-layer walls: on a thick wall it doubles the
+        // inner layer's weight (that layer has no wall on its fluid side) and the solver
+        // pushes the fluid off every wall (measured: 25 kPa at the bottom of a 0.3 m column).
+        // (The wall neighbours are all active: the cell starts cover the window only.)
         let w0 = k.w(0.0);
         let cg = self.dfsph.grad_scale;
         let nf = self.fluid.len();
@@ -531,9 +544,8 @@ impl<D: Dim> Simulation<D> {
                     }
                     let mut gb = D::V::ZERO;
                     for q in fb.range(a) {
-                        let ps = psi.get(fb.j[q] as usize).copied().unwrap_or(0.0);
-                        rho_a += ps * fb.w[q];
-                        gb += fb.grad[q] * ps;
+                        rho_a += m * fb.w[q];
+                        gb += fb.grad[q] * m;
                     }
                     g += gb;
                     // The diagonal of the system with the walls' mirrored pressure (their term
@@ -594,15 +606,18 @@ impl<D: Dim> Simulation<D> {
                 if sw > 0.0 { (sw, sl / (sw * rho0)) } else { (0.0, 0.0) }
             })
             .unzip();
-        Frame { ff, fb, psi, alpha, interior, bf, wsum, lift }
+        Frame { ff, fb, alpha, interior, bf, wsum, lift }
     }
 
     /// The Jacobi iteration both solvers share. `rate(drho_dt, a)` maps particle `a`'s
     /// `Drho/Dt` at the current velocities to the rate the solve removes (kg/m^3/s: the
-    /// compression rate, or the predicted density excess over the step divided by the step),
-    /// `beta_a = alpha_a rate_a`, and the error is the mean rate times `err_dt` as a fraction
-    /// of rho0. Starts with `warm` applied; returns the iterations, the final error and the
-    /// accumulated `beta` per particle (warm start included).
+    /// compression rate, or the predicted density excess over the step divided by the step);
+    /// each iteration adds `omega alpha_a rate_a` to `beta_a`, kept >= 0, and the error is the
+    /// mean compression rate (the positive part) times `err_dt` as a fraction of rho0. Starts
+    /// from `warm` where the particle is about to compress; returns the iterations, the final
+    /// error, and the accumulated `beta` of the fluid and of the walls (warm start included).
+    /// `lift_dt` scales the walls' body-force term (the step in the density solve, 0 in the
+    /// divergence solve).
     #[allow(clippy::too_many_arguments)]
     fn dfsph_solve(
         &mut self,
@@ -619,28 +634,12 @@ impl<D: Dim> Simulation<D> {
         let nf = self.fluid.len();
         let m = self.dfsph.mass;
         let rho0 = self.consts.rho0 as f64;
-        // The warm start keeps the last step's solution only where the particle is about to
-        // compress (rate > 0) and at half weight elsewhere none, as SPlisHSPlasH does: the full
-        // solution, kept everywhere, ratchets (an increment never lowers it) and drives a
-        // slow instability.
+        // The warm start (the caller weights it) is kept only where the particle is about to
+        // compress (rate > 0), as SPlisHSPlasH does: kept everywhere, the solution ratchets
+        // and drives a slow instability.
         let rates0: Vec<Real> = {
             let v = &self.fluid.vel;
-            (0..nf)
-                .into_par_iter()
-                .with_min_len(256)
-                .map(|a| {
-                    let va = v[a];
-                    let mut drho = 0.0;
-                    for q in fr.ff.range(a) {
-                        drho += m * (va - v[fr.ff.j[q] as usize]).dot(fr.ff.grad[q]);
-                    }
-                    for q in fr.fb.range(a) {
-                        let b = fr.fb.j[q] as usize;
-                        drho += fr.psi.get(b).copied().unwrap_or(0.0) * (va - vb.get(b).copied().unwrap_or(D::V::ZERO)).dot(fr.fb.grad[q]);
-                    }
-                    rate(drho, a)
-                })
-                .collect()
+            (0..nf).into_par_iter().with_min_len(256).map(|a| rate(fr.drho_dt(a, m, v, vb), a)).collect()
         };
         let mut total: Vec<Real> =
             warm.iter().zip(&rates0).enumerate().map(|(a, (w, r))| if *r > 0.0 && (!divergence || fr.interior[a]) { *w } else { 0.0 }).collect();
@@ -669,8 +668,7 @@ impl<D: Dim> Simulation<D> {
         // Projected Jacobi: each particle's accumulated beta stays >= 0 (no tension), but an
         // iteration may lower it, so that a warm start that pushed too hard is taken back
         // (clamping each increment at 0 instead leaves the over-push in the flow and feeds an
-        // instability: still water blew up within a second). The residual is the rate that is
-        // left to remove, bounded below by what the particle's pressure can still release.
+        // instability: still water blew up within a second).
         let omega = self.dfsph.omega;
         let mut inc = vec![0.0 as Real; nf];
         let mut res = vec![0.0 as Real; nf];
@@ -686,18 +684,8 @@ impl<D: Dim> Simulation<D> {
                         *r = 0.0;
                         return;
                     }
-                    let va = v[a];
-                    let mut drho = 0.0;
-                    for q in fr.ff.range(a) {
-                        drho += m * (va - v[fr.ff.j[q] as usize]).dot(fr.ff.grad[q]);
-                    }
-                    for q in fr.fb.range(a) {
-                        let b = fr.fb.j[q] as usize;
-                        let ps = fr.psi.get(b).copied().unwrap_or(0.0);
-                        drho += ps * (va - vb.get(b).copied().unwrap_or(D::V::ZERO)).dot(fr.fb.grad[q]);
-                    }
                     let al = fr.alpha[a];
-                    let x = rate(drho, a);
+                    let x = rate(fr.drho_dt(a, m, v, vb), a);
                     let new_total = (tot[a] + omega * al * x).max(0.0);
                     *d = new_total - tot[a];
                     *r = x.max(0.0);
@@ -719,7 +707,7 @@ impl<D: Dim> Simulation<D> {
         (it, err, total, wall_total)
     }
 
-    /// Apply `dv_a = -sum_f m (beta_a + beta_f) grad W_af - sum_b psi_b beta_a grad W_ab`.
+    /// Apply `dv_a = -c sum_f m (beta_a + beta_f) grad W_af - c sum_b m (beta_a + beta_b) grad W_ab`.
     fn dfsph_push(&mut self, fr: &Frame<D>, beta: &[Real], beta_w: &[Real]) {
         let m = self.dfsph.mass;
         let cg = self.dfsph.grad_scale;
@@ -734,8 +722,7 @@ impl<D: Dim> Simulation<D> {
                 }
                 for q in fr.fb.range(a) {
                     let b = fr.fb.j[q] as usize;
-                    let ps = fr.psi.get(b).copied().unwrap_or(0.0);
-                    s += fr.fb.grad[q] * (ps * (ba + beta_w.get(b).copied().unwrap_or(0.0)));
+                    s += fr.fb.grad[q] * (m * (ba + beta_w.get(b).copied().unwrap_or(0.0)));
                 }
                 s * cg
             })
@@ -746,7 +733,7 @@ impl<D: Dim> Simulation<D> {
     /// Gravity and viscosity per fluid particle (m/s^2), and the viscous acceleration the
     /// fluid gives each wall neighbour pair, summed per active boundary particle (as a force
     /// per fluid mass: multiply by the particle mass).
-    fn dfsph_explicit<K: Kernel>(&self, _k: &K, fr: &Frame<D>, vb: &[D::V]) -> (Vec<D::V>, Vec<D::V>) {
+    fn dfsph_explicit(&self, fr: &Frame<D>, vb: &[D::V]) -> (Vec<D::V>, Vec<D::V>) {
         let cfg = self.loop_config();
         let c = self.consts;
         let (m, m_eos, eta2) = (self.dfsph.mass, c.mass, c.eta2);
@@ -780,15 +767,14 @@ impl<D: Dim> Simulation<D> {
                 }
                 for q in fr.fb.range(a) {
                     let b = fr.fb.j[q] as usize;
-                    let ps = fr.psi.get(b).copied().unwrap_or(0.0);
-                    acc += pair(pa - bpos[b], va - vb.get(b).copied().unwrap_or(D::V::ZERO), fr.fb.grad[q], ps, ra, rho0);
+                    acc += pair(pa - bpos[b], va - vb.get(b).copied().unwrap_or(D::V::ZERO), fr.fb.grad[q], m, ra, rho0);
                 }
                 acc
             })
             .collect();
         // The walls' share: the same pair terms summed per wall particle, sequentially in
         // fluid order (deterministic), as a force over the fluid particle mass.
-        let mut visc_b = vec![D::V::ZERO; fr.psi.len()];
+        let mut visc_b = vec![D::V::ZERO; fr.wsum.len()];
         for a in 0..f.len() {
             let (pa, va, ra) = (f.pos[a], f.vel[a], f.rho[a]);
             for q in fr.fb.range(a) {
@@ -796,7 +782,7 @@ impl<D: Dim> Simulation<D> {
                 if b >= visc_b.len() {
                     continue;
                 }
-                let a_f = pair(pa - bpos[b], va - vb[b], fr.fb.grad[q], fr.psi[b], ra, rho0);
+                let a_f = pair(pa - bpos[b], va - vb[b], fr.fb.grad[q], m, ra, rho0);
                 visc_b[b] -= a_f;
             }
         }
@@ -805,7 +791,7 @@ impl<D: Dim> Simulation<D> {
 
     /// The step the flow allows: `cfl dp / max|v + a dt_max|`, `cfl sqrt(h / max|a|)`, the
     /// viscous limit and `max_dt`.
-    fn flow_dt<K: Kernel>(&self, _k: &K, _fr: &Frame<D>, prm: &DfsphParams, ace: &[D::V]) -> f64 {
+    fn flow_dt(&self, prm: &DfsphParams, ace: &[D::V]) -> f64 {
         let c = self.consts;
         let (vmax2, amax2) = self
             .fluid
@@ -840,6 +826,7 @@ impl<D: Dim> Simulation<D> {
     /// The fluid's loads on the walls over the step, into the boundary outputs (as force per
     /// fluid particle mass, the convention of [`Simulation::boundary_load`]).
     fn dfsph_loads(&mut self, fr: &Frame<D>, beta: &[Real], beta_v: &[Real], beta_w: &[Real], visc_b: &[D::V], dt: Real) {
+        let m = self.dfsph.mass;
         let inv_dt = self.dfsph.grad_scale / dt;
         let mut acc = visc_b.to_vec();
         for a in 0..self.fluid.len() {
@@ -847,9 +834,9 @@ impl<D: Dim> Simulation<D> {
             for q in fr.fb.range(a) {
                 let b = fr.fb.j[q] as usize;
                 if b < acc.len() {
-                    // The fluid got dv = -psi (beta_a + beta_b) grad W over the step; the wall
+                    // The fluid got dv = -c m (beta_a + beta_b) grad W over the step; the wall
                     // the opposite momentum, as a force over the step.
-                    acc[b] += fr.fb.grad[q] * (fr.psi[b] * (s + beta_w[b]) * inv_dt);
+                    acc[b] += fr.fb.grad[q] * (m * (s + beta_w[b]) * inv_dt);
                 }
             }
         }
