@@ -11,10 +11,18 @@ use pumpsph_core::D2;
 const L: f64 = 1e-3;
 const NU: f64 = 1e-6;
 
-fn variant(rel: &str, n_across: usize) -> Scene {
+fn variant(rel: &str, n_across: usize, dfsph: bool) -> Scene {
     let dp = L / n_across as f64;
     common::scene_with(rel, |t| {
         common::set(t, "numerics", "dp", toml::Value::Float(dp));
+        if dfsph {
+            // The incompressible scheme with its defaults; its laminar viscosity sees the walls
+            // as particles at rest (or at the plate's speed): no ghost velocities.
+            let scheme: toml::Value = toml::from_str::<toml::Table>("v = { scheme = \"dfsph\" }").expect("toml")["v"].clone();
+            common::set(t, "numerics", "integrator", scheme);
+            let visc: toml::Value = toml::from_str::<toml::Table>("v = { model = \"laminar\", nu = 1.0e-6 }").expect("toml")["v"].clone();
+            common::set(t, "physics", "viscosity", visc);
+        }
         common::set(
             t,
             "domain",
@@ -58,7 +66,7 @@ fn l2_error(scene: &Scene, t_end: f64, exact: impl Fn(f64, f64) -> f64) -> (f64,
 fn study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) {
     let mut errs = Vec::new();
     for n in [10usize, 20, 40] {
-        let scene = variant(rel, n);
+        let scene = variant(rel, n, false);
         let (e, parts) = l2_error(&scene, 1.0, exact);
         println!("{rel}: {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
         errs.push(e);
@@ -75,6 +83,38 @@ fn study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) {
 fn poiseuille_startup_matches_morris_series_within_2_percent() {
     let f = 1e-4;
     study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+}
+
+/// DFSPH on the same flows: first order, but without the ghost velocities the WCSPH runs
+/// use (`no_slip`, refused under DFSPH) the walls are particles at the plate's speed, and the
+/// profile is far off the series at 20 across. Measured (2026-12-24): Poiseuille 54.6 / 25.2
+/// / 12.2 % at 10 / 20 / 40 across, Couette 6.6 / 3.5 / 1.8 %: the 2 % target is met only by
+/// Couette at 40 across. The test holds what is true: first order on both, Couette within 2 %
+/// at 40 across.
+fn dfsph_study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
+    let mut errs = Vec::new();
+    for n in [10usize, 20, 40] {
+        let (e, parts) = l2_error(&variant(rel, n, true), 1.0, exact);
+        println!("{rel} (dfsph): {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
+        errs.push(e);
+    }
+    let (o1, o2) = ((errs[0] / errs[1]).log2(), (errs[1] / errs[2]).log2());
+    println!("{rel} (dfsph): observed order {o1:.2} (10->20), {o2:.2} (20->40)");
+    assert!(o1.min(o2) > 0.8, "convergence order below first order: {o1:.2}, {o2:.2}");
+    errs
+}
+
+#[test]
+fn dfsph_poiseuille_startup_converges_at_first_order() {
+    let f = 1e-4;
+    dfsph_study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+}
+
+#[test]
+fn dfsph_couette_startup_converges_to_the_morris_series() {
+    let v0 = 1.25e-5;
+    let errs = dfsph_study("validation/couette_2d.toml", move |y, t| couette_startup_converged(y, t, L, NU, v0));
+    assert!(errs[2] < 0.02, "L2 at 40 across = {:.3} % (tolerance 2 %)", errs[2] * 100.0);
 }
 
 #[test]
