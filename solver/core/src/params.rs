@@ -143,7 +143,7 @@ pub enum Integrator {
     /// free (the divergence solver), both warm-started from the last step, so the time step
     /// follows the flow (`cfl` on the particle speed), not the sound speed. Walls are the
     /// boundary particles with the fluid's pressure extrapolated to them (Adami et al. 2012).
-    /// 2D and 3D, Wendland C2 kernel, no shifting, SPS, no-slip or open boundaries so far (the
+    /// 2D and 3D, Wendland C2 kernel, no shifting, SPS or open boundaries so far (the
     /// scene validation refuses the rest by name). See `simulation::dfsph`.
     Dfsph(DfsphParams),
 }

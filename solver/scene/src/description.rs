@@ -655,9 +655,6 @@ impl Scene {
             if let Viscosity::Laminar { sps: true, .. } = p.viscosity {
                 return Err(c.err("physics.viscosity.sps", true, "must be false with scheme = \"dfsph\" (the SPS model is WCSPH-only so far)"));
             }
-            if let Viscosity::Laminar { no_slip: true, .. } = p.viscosity {
-                return Err(c.err("physics.viscosity.no_slip", true, "must be false with scheme = \"dfsph\" (no-slip ghost velocities are WCSPH-only so far)"));
-            }
             if p.tensile_correction {
                 return Err(c.err("physics.tensile_correction", true, "must be false with scheme = \"dfsph\" (its pressure is never negative)"));
             }

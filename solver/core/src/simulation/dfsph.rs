@@ -741,6 +741,29 @@ impl<D: Dim> Simulation<D> {
         let f = &self.fluid;
         let bpos = &self.bound.pos;
         let g = cfg.gravity;
+        // No-slip walls (`no_slip`): in the viscous term a wall particle moves with the ghost
+        // velocity `2 v_wall - <v_fluid>` (the Shepard mean of the fluid about it, Adami et al.
+        // 2012), so the wall's velocity is met at the wall surface, half a spacing in front of
+        // the first wall layer, instead of at the wall particles.
+        let ghost: Vec<D::V> = if cfg.no_slip {
+            (0..fr.wsum.len())
+                .into_par_iter()
+                .with_min_len(256)
+                .map(|b| {
+                    if fr.wsum[b] == 0.0 {
+                        return vb[b];
+                    }
+                    let mut s = D::V::ZERO;
+                    for q in fr.bf.range(b) {
+                        s += f.vel[fr.bf.j[q] as usize] * fr.bf.w[q];
+                    }
+                    vb[b] * 2.0 - s * (1.0 / fr.wsum[b])
+                })
+                .collect()
+        } else {
+            vb.to_vec()
+        };
+        let vb = &ghost[..];
         let pair = |dr: D::V, dv: D::V, grad: D::V, mb: Real, rho_a: Real, rho_b: Real| -> D::V {
             let r2 = dr.length_squared();
             let inv_r2e = 1.0 / (r2 + eta2);

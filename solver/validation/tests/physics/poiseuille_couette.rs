@@ -16,12 +16,10 @@ fn variant(rel: &str, n_across: usize, dfsph: bool) -> Scene {
     common::scene_with(rel, |t| {
         common::set(t, "numerics", "dp", toml::Value::Float(dp));
         if dfsph {
-            // The incompressible scheme with its defaults; its laminar viscosity sees the walls
-            // as particles at rest (or at the plate's speed): no ghost velocities.
+            // The incompressible scheme with its defaults (the scene's laminar viscosity with
+            // no-slip ghost velocities).
             let scheme: toml::Value = toml::from_str::<toml::Table>("v = { scheme = \"dfsph\" }").expect("toml")["v"].clone();
             common::set(t, "numerics", "integrator", scheme);
-            let visc: toml::Value = toml::from_str::<toml::Table>("v = { model = \"laminar\", nu = 1.0e-6 }").expect("toml")["v"].clone();
-            common::set(t, "physics", "viscosity", visc);
         }
         common::set(
             t,
@@ -85,12 +83,12 @@ fn poiseuille_startup_matches_morris_series_within_2_percent() {
     study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
 }
 
-/// DFSPH on the same flows: first order, but without the ghost velocities the WCSPH runs
-/// use (`no_slip`, refused under DFSPH) the walls are particles at the plate's speed, and the
-/// profile is far off the series at 20 across. Measured (2026-12-24): Poiseuille 54.6 / 25.2
-/// / 12.2 % at 10 / 20 / 40 across, Couette 6.6 / 3.5 / 1.8 %: the 2 % target is met only by
-/// Couette at 40 across. The test holds what is true: first order on both, Couette within 2 %
-/// at 40 across.
+/// DFSPH on the same flows, with the same no-slip walls (ghost velocities in the viscous
+/// term). Measured (2026-12-24): Poiseuille 10.2 / 3.79 / 1.67 % at 10 / 20 / 40 across
+/// (order 1.44, 1.18), Couette 0.26 / 0.11 / 0.05 %. Tolerances: first order on both, Couette
+/// within 2 % at 20 across as under WCSPH, Poiseuille within 2 % only at 40 across (WCSPH meets
+/// it at 20). Without the ghost velocities (walls as particles at the plate's speed) both go
+/// red: Poiseuille 54.6 / 25.2 / 12.2 %, Couette 6.6 / 3.5 / 1.8 %.
 fn dfsph_study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
     let mut errs = Vec::new();
     for n in [10usize, 20, 40] {
@@ -105,16 +103,17 @@ fn dfsph_study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
 }
 
 #[test]
-fn dfsph_poiseuille_startup_converges_at_first_order() {
+fn dfsph_poiseuille_startup_matches_morris_series_within_2_percent_at_40_across() {
     let f = 1e-4;
-    dfsph_study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+    let errs = dfsph_study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+    assert!(errs[2] < 0.02, "L2 at 40 across = {:.3} % (tolerance 2 %)", errs[2] * 100.0);
 }
 
 #[test]
-fn dfsph_couette_startup_converges_to_the_morris_series() {
+fn dfsph_couette_startup_matches_morris_series_within_2_percent() {
     let v0 = 1.25e-5;
     let errs = dfsph_study("validation/couette_2d.toml", move |y, t| couette_startup_converged(y, t, L, NU, v0));
-    assert!(errs[2] < 0.02, "L2 at 40 across = {:.3} % (tolerance 2 %)", errs[2] * 100.0);
+    assert!(errs[1] < 0.02, "L2 at 20 across = {:.3} % (tolerance 2 %)", errs[1] * 100.0);
 }
 
 #[test]
