@@ -745,7 +745,7 @@ impl<D: Dim> Simulation<D> {
         // velocity `2 v_wall - <v_fluid>` (the Shepard mean of the fluid about it, Adami et al.
         // 2012), so the wall's velocity is met at the wall surface, half a spacing in front of
         // the first wall layer, instead of at the wall particles.
-        let ghost: Vec<D::V> = if cfg.no_slip {
+        let ghost: Option<Vec<D::V>> = cfg.no_slip.then(|| {
             (0..fr.wsum.len())
                 .into_par_iter()
                 .with_min_len(256)
@@ -760,10 +760,8 @@ impl<D: Dim> Simulation<D> {
                     vb[b] * 2.0 - s * (1.0 / fr.wsum[b])
                 })
                 .collect()
-        } else {
-            vb.to_vec()
-        };
-        let vb = &ghost[..];
+        });
+        let vb = ghost.as_deref().unwrap_or(vb);
         let pair = |dr: D::V, dv: D::V, grad: D::V, mb: Real, rho_a: Real, rho_b: Real| -> D::V {
             let r2 = dr.length_squared();
             let inv_r2e = 1.0 / (r2 + eta2);

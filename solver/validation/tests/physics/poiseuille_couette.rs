@@ -61,55 +61,48 @@ fn l2_error(scene: &Scene, t_end: f64, exact: impl Fn(f64, f64) -> f64) -> (f64,
     ((num / den).sqrt(), f.len())
 }
 
-fn study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) {
-    let mut errs = Vec::new();
-    for n in [10usize, 20, 40] {
-        let scene = variant(rel, n, false);
-        let (e, parts) = l2_error(&scene, 1.0, exact);
-        println!("{rel}: {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
-        errs.push(e);
-    }
-    let order1 = (errs[0] / errs[1]).log2();
-    let order2 = (errs[1] / errs[2]).log2();
-    println!("{rel}: observed order {order1:.2} (10->20), {order2:.2} (20->40)");
-    assert!(errs[1] < 0.02, "L2 at 20 across = {:.3} % (target 2 %)", errs[1] * 100.0);
-    assert!(errs[2] < errs[0], "error must fall with resolution: {errs:?}");
-    assert!(order1.min(order2) > 0.8, "convergence order below first order: {order1:.2}, {order2:.2}");
-}
-
-#[test]
-fn poiseuille_startup_matches_morris_series_within_2_percent() {
-    let f = 1e-4;
-    study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
-}
-
-/// DFSPH on the same flows, with the same no-slip walls (ghost velocities in the viscous
-/// term). Measured (2026-12-24): Poiseuille 10.2 / 3.79 / 1.67 % at 10 / 20 / 40 across
-/// (order 1.44, 1.18), Couette 0.26 / 0.11 / 0.05 %. Tolerances: first order on both, Couette
-/// within 2 % at 20 across as under WCSPH (its order over 10 -> 20), Poiseuille within 2 % only
-/// at 40 across (WCSPH meets
-/// it at 20). Without the ghost velocities (walls as particles at the plate's speed) both go
-/// red: Poiseuille 54.6 / 25.2 / 12.2 %, Couette 6.6 / 3.5 / 1.8 %.
-/// `resolutions` particles across, each twice the last; every observed order must exceed 0.8.
-fn dfsph_study(rel: &str, resolutions: &[usize], exact: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
+/// The L2 errors at `resolutions` particles across (each twice the last) under WCSPH or, with
+/// `dfsph`, under the incompressible scheme; every observed order must exceed 0.8.
+fn study(rel: &str, dfsph: bool, resolutions: &[usize], exact: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
+    let scheme = if dfsph { "dfsph" } else { "wcsph" };
     let mut errs = Vec::new();
     for &n in resolutions {
-        let (e, parts) = l2_error(&variant(rel, n, true), 1.0, exact);
-        println!("{rel} (dfsph): {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
+        let (e, parts) = l2_error(&variant(rel, n, dfsph), 1.0, exact);
+        println!("{rel} ({scheme}): {n} across ({parts} fluid particles): L2 = {:.3} %", e * 100.0);
         errs.push(e);
     }
     for (w, n) in errs.windows(2).zip(resolutions) {
         let order = (w[0] / w[1]).log2();
-        println!("{rel} (dfsph): observed order {order:.2} ({n}->{})", 2 * n);
+        println!("{rel} ({scheme}): observed order {order:.2} ({n}->{})", 2 * n);
         assert!(order > 0.8, "convergence order below first order: {order:.2} ({n}->{})", 2 * n);
     }
     errs
 }
 
+/// WCSPH: within 2 % at 20 across, the error falling over 10 -> 40.
+fn wcsph_study(rel: &str, exact: impl Fn(f64, f64) -> f64 + Copy) {
+    let errs = study(rel, false, &[10, 20, 40], exact);
+    assert!(errs[1] < 0.02, "L2 at 20 across = {:.3} % (target 2 %)", errs[1] * 100.0);
+    assert!(errs[2] < errs[0], "error must fall with resolution: {errs:?}");
+}
+
+#[test]
+fn poiseuille_startup_matches_morris_series_within_2_percent() {
+    let f = 1e-4;
+    wcsph_study("validation/poiseuille_2d.toml", move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+}
+
+// DFSPH on the same flows, with the same no-slip walls (ghost velocities in the viscous term).
+// Measured (2026-12-24): Poiseuille 10.2 / 3.79 / 1.67 % at 10 / 20 / 40 across (order 1.44,
+// 1.18), Couette 0.26 / 0.11 / 0.05 %. Tolerances: first order on both; Couette within 2 % at
+// 20 across as under WCSPH, Poiseuille within 2 % only at 40 across (WCSPH meets it at 20).
+// Without the ghost velocities (walls as particles at the plate's speed) both go red:
+// Poiseuille 54.6 / 25.2 / 12.2 %, Couette 6.6 / 3.5 / 1.8 %.
+
 #[test]
 fn dfsph_poiseuille_startup_matches_morris_series_within_2_percent_at_40_across() {
     let f = 1e-4;
-    let errs = dfsph_study("validation/poiseuille_2d.toml", &[10, 20, 40], move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
+    let errs = study("validation/poiseuille_2d.toml", true, &[10, 20, 40], move |y, t| poiseuille_startup_converged(y, t, L, NU, f));
     assert!(errs[2] < 0.02, "L2 at 40 across = {:.3} % (tolerance 2 %)", errs[2] * 100.0);
 }
 
@@ -118,13 +111,13 @@ fn dfsph_couette_startup_matches_morris_series_within_2_percent() {
     let v0 = 1.25e-5;
     // 10 and 20 across only (the 40-across run is most of the cost and not needed for the
     // tolerance).
-    let errs = dfsph_study("validation/couette_2d.toml", &[10, 20], move |y, t| couette_startup_converged(y, t, L, NU, v0));
+    let errs = study("validation/couette_2d.toml", true, &[10, 20], move |y, t| couette_startup_converged(y, t, L, NU, v0));
     assert!(errs[1] < 0.02, "L2 at 20 across = {:.3} % (tolerance 2 %)", errs[1] * 100.0);
 }
 
 #[test]
 fn couette_startup_matches_morris_series_within_2_percent() {
     let v0 = 1.25e-5;
-    study("validation/couette_2d.toml", move |y, t| couette_startup_converged(y, t, L, NU, v0));
+    wcsph_study("validation/couette_2d.toml", move |y, t| couette_startup_converged(y, t, L, NU, v0));
 }
 
