@@ -98,6 +98,24 @@ const CASES: &[Case] = &[
         },
         names: &["bodies[1].name", "tank", "unique"],
     },
+    Case {
+        what: "a ring fill thinner than one spacing",
+        input: Input::Scene {
+            fixture: W2,
+            from: "shapes = [{ type = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.40, 0.30, 0.0] }]",
+            to: "rings = { center = [0.2, 0.15, 0.0], r_in = 0.1, r_out = 0.105 }",
+        },
+        names: &["bad.toml", "fluid[0].rings.r_out", "[0.11, 100]"],
+    },
+    Case {
+        what: "a ring fill in 3D",
+        input: Input::Scene {
+            fixture: W3,
+            from: "shapes = [{ type = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.19, 0.19, 0.19] }]",
+            to: "rings = { center = [0.1, 0.1, 0.1], r_out = 0.05 }",
+        },
+        names: &["bad.toml", "fluid[0].rings.kind", "2D"],
+    },
     Case { what: "an Euler step every 0 steps", input: Input::Scene { fixture: W2, from: "euler_every = 40", to: "euler_every = 0" }, names: &["numerics.integrator.euler_every"] },
     Case { what: "a node config with an unknown section field", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[run]\nspeed = 3\n"), names: &["bad.toml", "speed"] },
     Case {

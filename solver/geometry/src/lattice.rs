@@ -845,3 +845,43 @@ mod tests {
         }
     }
 }
+
+/// Particles on concentric rings filling the annulus `r_in <= r <= r_out` about `center` in the
+/// plane `z = center[2]` (2D): rings at `r_in + (k + 1/2) dp`, each with `round(2 pi r / dp)`
+/// particles (at least one) evenly spaced, every other ring turned by half a spacing. A
+/// circular wall or body built this way is smooth at any spacing, where a lattice circle is a
+/// staircase that paddles the fluid when it turns.
+pub fn ring_points(center: [f64; 3], r_in: f64, r_out: f64, dp: f64) -> Vec<[f64; 3]> {
+    let rings = ((r_out - r_in) / dp + 1e-9).floor().max(0.0) as usize;
+    let mut out = Vec::new();
+    for k in 0..rings {
+        let r = r_in + (k as f64 + 0.5) * dp;
+        let n = ((2.0 * std::f64::consts::PI * r / dp).round() as usize).max(1);
+        let stagger = if k % 2 == 1 { 0.5 } else { 0.0 };
+        for i in 0..n {
+            let th = 2.0 * std::f64::consts::PI * (i as f64 + stagger) / n as f64;
+            out.push([center[0] + r * th.cos(), center[1] + r * th.sin(), center[2]]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod ring_tests {
+    use super::ring_points;
+
+    #[test]
+    fn rings_fill_the_annulus_at_the_spacing() {
+        let (r_in, r_out, dp) = (1.0e-3, 2.0e-3, 5.0e-5);
+        let pts = ring_points([0.1, 0.2, 0.0], r_in, r_out, dp);
+        // 20 rings; the particle count is the annulus area over dp^2 within the rounding.
+        let area = std::f64::consts::PI * (r_out * r_out - r_in * r_in);
+        assert!(((pts.len() as f64) / (area / (dp * dp)) - 1.0).abs() < 0.01, "{} particles", pts.len());
+        for p in &pts {
+            let r = ((p[0] - 0.1).powi(2) + (p[1] - 0.2).powi(2)).sqrt();
+            assert!(r > r_in && r < r_out, "r = {r}");
+        }
+        // A disc from the centre: the first ring at dp/2 has 3 particles.
+        assert_eq!(ring_points([0.0; 3], 0.0, 1.0e-3, 1.0e-3).len(), 3);
+    }
+}

@@ -63,6 +63,7 @@ impl Scene {
             PartSpec::Shell { shapes, minus, layers } => {
                 Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)
             }
+            PartSpec::Rings(rf) => annulus_nodes(rf, lat),
             PartSpec::Impeller2d(im) => raster(&im.segments(lat.dp)),
             PartSpec::Volute2d(v) => raster(&v.segments(lat.dp)),
             PartSpec::Impeller3d {} | PartSpec::Casing3d { .. } => {
@@ -135,6 +136,14 @@ impl Scene {
                     pts.extend(pm.shroud_ring_points(&lat));
                 }
             }
+            // Ring parts: their lattice nodes block the rest (`occupied`); their particles sit
+            // on rings.
+            for part in &b.parts {
+                if let PartSpec::Rings(rf) = part {
+                    pts.retain(|q| !rf.contains(*q));
+                    pts.extend(pumpsph_geometry::lattice::ring_points(rf.center, rf.r_in, rf.r_out, lat.dp));
+                }
+            }
             sim.add_boundary(id, &pts)?;
         }
         for (i, z) in self.open_boundaries.iter().enumerate() {
@@ -174,7 +183,13 @@ impl Scene {
                     nodes.retain(|n| region.sdf(lat.point(*n), lat.dim) <= 1e-6 * lat.dp);
                 }
             }
-            let pts: Vec<[f64; 3]> = nodes.into_iter().filter(|n| occupied.insert(*n)).map(|n| lat.point(n)).collect();
+            let pts: Vec<[f64; 3]> = if let Some(rf) = &f.rings {
+                // On rings: the annulus's lattice nodes are taken, so no later region fills them.
+                occupied.extend(annulus_nodes(rf, &lat));
+                pumpsph_geometry::lattice::ring_points(rf.center, rf.r_in, rf.r_out, lat.dp)
+            } else {
+                nodes.into_iter().filter(|n| occupied.insert(*n)).map(|n| lat.point(n)).collect()
+            };
             if pts.is_empty() && f.optional {
                 continue;
             }
@@ -243,6 +258,12 @@ impl Scene {
 }
 
 /// Lattice nodes of a zone's buffer: within the zone depth behind its surface.
+/// The lattice nodes of a ring fill's annulus.
+fn annulus_nodes(rf: &super::description::RingFill, lat: &Lattice) -> Vec<[i64; 3]> {
+    let annulus = pumpsph_geometry::shapes::Shape::Annulus { base: rf.center, axis: [0.0, 0.0, 1.0], inner: rf.r_in, outer: rf.r_out, length: 0.0 };
+    Region { shapes: vec![annulus], minus: vec![] }.fill(lat)
+}
+
 fn buffer_nodes(z: &pumpsph_core::open_boundary::OpenBoundarySpec, lat: &pumpsph_geometry::shapes::Lattice) -> Vec<[i64; 3]> {
     use pumpsph_core::open_boundary::ZoneSurface;
     let depth = z.layers as f64 * lat.dp;

@@ -324,6 +324,10 @@ pub enum PartSpec {
         #[serde(default = "pumpsph_core::validate::defaults::two_usize")]
         layers: usize,
     },
+    /// 2D only: particles on concentric rings filling an annulus (or, with `r_in = 0`, a
+    /// disc), spaced `dp` (see `geometry::lattice::ring_points`): circular walls and turning
+    /// cylinders without lattice staircases.
+    Rings(RingFill),
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
     Mesh {
         /// Path, relative to the scene file.
@@ -364,6 +368,45 @@ impl PartSpec {
     pub fn placed_mesh(&self, base_dir: &Path) -> Option<Result<pumpsph_geometry::mesh::TriMesh>> {
         let PartSpec::Mesh { path, scale, rotate_deg, translate, .. } = self else { return None };
         Some(pumpsph_geometry::mesh::TriMesh::load(&base_dir.join(path)).map(|m| m.transformed(*scale, *rotate_deg, *translate)))
+    }
+}
+
+/// An annulus filled with particles on concentric rings (2D): `rings` of a body part or of a
+/// `[[fluid]]` region.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RingFill {
+    /// Centre (m).
+    pub center: [f64; 3],
+    /// Inner radius (m, >= 0; 0 fills a disc).
+    #[serde(default)]
+    pub r_in: f64,
+    /// Outer radius (m): at least one spacing beyond `r_in`.
+    pub r_out: f64,
+}
+
+impl RingFill {
+    /// Whether a point lies in the annulus (on the plane of the rings).
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        let r = ((p[0] - self.center[0]).powi(2) + (p[1] - self.center[1]).powi(2)).sqrt();
+        r >= self.r_in && r <= self.r_out
+    }
+
+    /// Check against the scene: 2D, finite, `0 <= r_in`, `r_out - r_in >= dp`, inside the
+    /// domain box.
+    fn check(&self, c: &Checker, f: &str, dim: usize, dp: f64, domain: &DomainSpec) -> Result<()> {
+        if dim != 2 {
+            return Err(c.err(&format!("{f}.kind"), "rings", "is a 2D part or fill: use an annulus shape or a mesh in 3D"));
+        }
+        c.finite3(&format!("{f}.center"), self.center)?;
+        c.range(&format!("{f}.r_in"), self.r_in, 0.0, 100.0, false)?;
+        c.range(&format!("{f}.r_out"), self.r_out, self.r_in + dp, 100.0, false)?;
+        for k in 0..2 {
+            if self.center[k] - self.r_out < domain.lo[k] || self.center[k] + self.r_out > domain.hi[k] {
+                return Err(c.err(&format!("{f}.r_out"), self.r_out, "must keep the rings inside the domain box"));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -446,6 +489,11 @@ pub struct FluidSpec {
     /// bounded by meshes).
     #[serde(default)]
     pub flood: Option<FloodSpec>,
+    /// 2D: fill an annulus with particles on concentric rings instead of the lattice (with
+    /// ring walls beside it, so that the fluid meets them without a staircase); excludes
+    /// `shapes` and `flood`.
+    #[serde(default)]
+    pub rings: Option<RingFill>,
     /// Initial velocity (m/s).
     #[serde(default)]
     pub velocity: [f64; 3],
@@ -757,6 +805,7 @@ impl Scene {
                     }
                     PartSpec::Shell { layers, .. } => c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?,
                     PartSpec::Solid { .. } => {}
+                    PartSpec::Rings(rf) => rf.check(&c, &f, d, n.dp, &self.domain)?,
                     PartSpec::Impeller2d(im) => {
                         if d != 2 {
                             return Err(c.err(&format!("{f}.kind"), "impeller2d", "is a 2D part: use a mesh in 3D"));
@@ -858,8 +907,13 @@ impl Scene {
             return Err(c.err("fluid", "[]", "a scene needs at least one [[fluid]] region"));
         }
         for (i, f) in self.fluid.iter().enumerate() {
-            if f.shapes.is_empty() && f.flood.is_none() {
-                return Err(c.err(&format!("fluid[{i}]"), "{}", "needs `shapes` or `flood`"));
+            if let Some(rf) = &f.rings {
+                if !f.shapes.is_empty() || f.flood.is_some() {
+                    return Err(c.err(&format!("fluid[{i}].rings"), "rings", "excludes `shapes` and `flood`"));
+                }
+                rf.check(&c, &format!("fluid[{i}].rings"), d, n.dp, &self.domain)?;
+            } else if f.shapes.is_empty() && f.flood.is_none() {
+                return Err(c.err(&format!("fluid[{i}]"), "{}", "needs `shapes`, `flood` or `rings`"));
             }
             for (k, s) in f.shapes.iter().chain(&f.minus).enumerate() {
                 check_shape(&c, &format!("fluid[{i}].shapes[{k}]"), s)?;

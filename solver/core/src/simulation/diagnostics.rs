@@ -56,15 +56,23 @@ impl<D: Dim> Simulation<D> {
         *v
     }
 
+    /// The mass of a fluid particle (kg; kg/m in 2D): `rho0 dp^D` under WCSPH; under DFSPH the
+    /// scheme's, which its kernel sums make the rest density of a lattice (`rho0 dp^D / S`,
+    /// `S` the kernel sum over the lattice; see `dfsph.rs`). Before the scheme's first step,
+    /// the WCSPH value.
+    pub fn fluid_particle_mass(&self) -> f64 {
+        if self.dfsph.mass > 0.0 { self.dfsph.mass as f64 } else { self.consts.mass as f64 }
+    }
+
     /// Total kinetic energy of the fluid (J; J/m in 2D).
     pub fn kinetic_energy(&self) -> f64 {
-        let m = self.consts.mass as f64;
+        let m = self.fluid_particle_mass();
         self.fluid.vel.iter().map(|v| 0.5 * m * v.length_squared() as f64).sum()
     }
 
     /// Angular momentum of the fluid about `c` (kg m^2/s; per metre in 2D), in f64.
     pub fn fluid_angular_momentum(&self, c: [f64; 3]) -> [f64; 3] {
-        let m = self.consts.mass as f64;
+        let m = self.fluid_particle_mass();
         let mut l = [0.0; 3];
         for (p, v) in self.fluid.pos64.iter().zip(&self.fluid.vel) {
             let a = p.to3();

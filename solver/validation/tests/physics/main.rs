@@ -23,5 +23,6 @@ mod pump_2d;
 mod pump_3d;
 mod shifting_drift;
 mod still_water;
+mod taylor_couette;
 mod wall_probes;
 pub(crate) mod validation_coarse;
