@@ -127,6 +127,13 @@ pub fn classify(sim: &dyn DynSimulation, eval: &Evaluator, c: &ClassifySpec, max
             reasons.push(format!("pressure noise {n:.3} > {:.3}", c.pressure_noise_max));
         }
     }
+    // The incompressible scheme: a solve that stopped at its iteration cap above its tolerance
+    // (but within the failure factor, so the run went on) is not silently accepted.
+    if let Some(rep) = sim.solver_report() {
+        if rep.unconverged > 0 {
+            reasons.push(format!("{} solves in {} steps stopped at the iteration cap above tolerance", rep.unconverged, rep.steps));
+        }
+    }
     if reasons.is_empty() {
         Outcome::Completed
     } else {

@@ -70,18 +70,11 @@ fn dfsph_still_water_2d_is_hydrostatic_within_1_percent() {
 
 #[test]
 fn dfsph_dambreak_2d_front_follows_martin_moyce() {
-    // The coarse WCSPH case's run (a/20) under DFSPH: the same evaluator and tolerances.
-    let mut extra = toml::Table::new();
-    let mut integ = toml::Table::new();
-    integ.insert("scheme".into(), toml::Value::String("dfsph".into()));
-    extra.insert("numerics.integrator".into(), toml::Value::Table(integ));
-    // Artificial viscosity 0.02: the WCSPH case's 0.1 (tuned with its sound speed) holds the
-    // DFSPH front back, 10.8 % behind Martin & Moyce on average (0.05: 8.1 %, 0.02: 6.0 %).
-    let mut v = toml::Table::new();
-    v.insert("model".into(), toml::Value::String("artificial".into()));
-    v.insert("alpha".into(), toml::Value::Float(0.02));
-    extra.insert("physics.viscosity".into(), toml::Value::Table(v));
-    let r = crate::validation_coarse::run_row_with("studies/dambreak_2d.toml", "a/20", None, &extra);
+    // The coarse WCSPH case's run (a/20) under DFSPH: the same evaluator and tolerances, the
+    // study's DFSPH row. Artificial viscosity 0.02: the WCSPH case's 0.1 (tuned with its sound
+    // speed) holds the DFSPH front back, 10.8 % behind Martin & Moyce on average (0.05: 8.1 %,
+    // 0.02: 6.0 %).
+    let r = crate::validation_coarse::run_row_with("studies/dambreak_2d.toml", "a/20 & alpha 0.02 & DFSPH", None, &toml::Table::new());
     // The run completes; at this coarse spacing (2 672 particles) the classifier calls it
     // degraded for its particle-scale density noise (99th percentile 3.7 % against 1 %).
     assert!(matches!(r.outcome, pumpsph_validation::study::Outcome::Completed | pumpsph_validation::study::Outcome::Degraded(_)), "{}", r.outcome.detail());
@@ -122,4 +115,15 @@ fn dfsph_still_water_3d_is_hydrostatic_within_1_percent() {
     assert!(err.abs() < 0.01, "bottom pressure {:+.2} %", 100.0 * err);
     assert!(tap.abs() < 0.02, "corner tap {:+.2} %", 100.0 * tap);
     assert!(v < 0.01, "late rms speed {:.2} % of sqrt(gH)", 100.0 * v);
+}
+
+#[test]
+fn dfsph_solves_stopped_at_their_cap_degrade_a_study_run() {
+    // The stability map's row "DFSPH at most 5 iterations": solves that stop at the cap above
+    // their tolerance (but within the failure factor, so the run goes on) are reported by the
+    // study's classifier, not accepted silently (measured over 0.5 s: 88 of 647 steps).
+    let r = crate::validation_coarse::run_row_with("studies/stability_2d.toml", "DFSPH at most 5 iterations", Some(0.2), &toml::Table::new());
+    let detail = r.outcome.detail();
+    assert!(matches!(r.outcome, pumpsph_validation::study::Outcome::Degraded(_)), "{}", detail);
+    assert!(detail.contains("stopped at the iteration cap above tolerance"), "{detail}");
 }

@@ -47,7 +47,7 @@ pub(crate) fn run_row_with(rel: &str, label: &str, end_time: Option<f64>, extra:
 #[test]
 fn dambreak_2d_coarse_front_follows_martin_moyce() {
     // a/20 (2 700 particles): mean |Z_sim - Z_exp| / Z_exp over all 15 Martin & Moyce points.
-    let r = run_row("studies/dambreak_2d.toml", "a/20", None);
+    let r = run_row("studies/dambreak_2d.toml", "a/20 & alpha 0.1 & WCSPH", None);
     assert_eq!(r.outcome, Outcome::Completed);
     let mm = r.metric("front_mm_mean_rel").expect("metric");
     let ko = r.metric("front_ko_mean_rel").expect("metric");
