@@ -11,8 +11,8 @@
 //! `mu oint n x v dS`, which on a body turning rigidly at omega is `2 mu omega V` (V the volume,
 //! in 2D the area, that its wetted surface encloses), and is zero on a fixed body. So the fixed
 //! cylinder takes the Newtonian torque, and the turning one takes it plus `2 pi mu omega R1^2`
-//! (37.5 % of T here). At the pump's Reynolds numbers that difference is below 0.1 % of the shaft
-//! torque (VALIDATION.md, case 7). The tests hold the turning cylinder to `T + 2 pi mu omega R1^2`.
+//! (37.5 % of T here). For the pumps that difference is about 1e-5 of the shaft torque or less
+//! (VALIDATION.md, case 7b). The tests hold the turning cylinder to `T + 2 pi mu omega R1^2`.
 //!
 //! Measured (2026-12-24), 10 / 20 across:
 //! - WCSPH: profile L2 7.84 / 3.68 %; outer torque -3.71 / -1.81 %; inner torque less the
