@@ -22,9 +22,9 @@ cargo build --release -p pumpsph
 named=0
 case "$mode" in
   quick) studies="poiseuille_2d couette_2d dambreak_2d stability_2d" ;;
-  wet) studies="stoker_2d wet_dambreak_2d" ;;
+  wet) studies="stoker_2d stoker_2d_dfsph wet_dambreak_2d" ;;
   pump) studies="pump_2d_hq pump_2d_resolution pump_2d_hq_5mm" ;;
-  all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d wet_dambreak_2d pump_2d_hq pump_2d_resolution pump_2d_hq_5mm yeh_petroff_methods" ;;
+  all) studies="poiseuille_2d couette_2d dambreak_2d stability_2d stoker_2d stoker_2d_dfsph wet_dambreak_2d pump_2d_hq pump_2d_resolution pump_2d_hq_5mm yeh_petroff_methods" ;;
   *) if [ -f "launch_configs/studies/$mode.toml" ]; then studies="$mode"; named=1; else echo "usage: $0 [quick|wet|pump|all|STUDY_NAME] [--resume]" >&2; exit 2; fi ;;
 esac
 prov="$out/PROVENANCE.md"

@@ -127,3 +127,21 @@ fn dfsph_solves_stopped_at_their_cap_degrade_a_study_run() {
     assert!(matches!(r.outcome, pumpsph_validation::study::Outcome::Degraded(_)), "{}", detail);
     assert!(detail.contains("stopped at the iteration cap above tolerance"), "{detail}");
 }
+
+#[test]
+fn dfsph_stoker_wet_bed_bore_and_plateau_match_the_shallow_water_solution() {
+    // Stoker's wet-bed dam break (`studies/stoker_2d_dfsph.toml`, dp 5 mm, 2 layers in the
+    // 1 cm bed, laminar viscosity without SPS, 0.5-1.5 s; about 8 s). Stoker: bore 0.982 m/s,
+    // plateau 39.6 mm. Measured (2026-12-24): front 0.87 % off on average, bore speed 0.09 %,
+    // plateau 1.5 % shallow (WCSPH with the paper's physics: 2.2 %, -4.0 %, -10.5 %). With nu
+    // a hundred times water's the front is 3.4 % off and the bore 8.1 % slow: red.
+    let r = crate::validation_coarse::run_row_with("studies/stoker_2d_dfsph.toml", "dp 5 mm (2 bed layers) & DFSPH, laminar (no SPS)", None, &toml::Table::new());
+    assert_eq!(r.metric("window_samples"), Some(100.0), "the run must cover the whole window ({})", r.outcome.detail());
+    let front = r.metric("bore_front_mean_rel").expect("front");
+    let speed = r.metric("bore_speed_error").expect("speed");
+    let depth = r.metric("plateau_depth_error").expect("depth");
+    assert!(front < 0.03, "bore front: mean relative error {front:.3} against Stoker (tolerance 0.03)");
+    assert!(speed < 0.03, "bore speed: relative error {speed:.3} against Stoker's 0.982 m/s (tolerance 0.03)");
+    assert!(depth < 0.05, "plateau depth: mean relative error {depth:.3} against Stoker's 39.6 mm (tolerance 0.05)");
+}
+
