@@ -326,7 +326,9 @@ pub enum PartSpec {
     },
     /// 2D only: particles on concentric rings filling an annulus (or, with `r_in = 0`, a
     /// disc), spaced `dp` (see `geometry::lattice::ring_points`): circular walls and turning
-    /// cylinders without lattice staircases.
+    /// cylinders without lattice staircases. The annulus's lattice nodes are taken (no fluid or
+    /// later body fills them), and the body's particles from its other parts inside the
+    /// annulus are replaced by the rings.
     Rings(RingFill),
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
     Mesh {
@@ -491,7 +493,8 @@ pub struct FluidSpec {
     pub flood: Option<FloodSpec>,
     /// 2D: fill an annulus with particles on concentric rings instead of the lattice (with
     /// ring walls beside it, so that the fluid meets them without a staircase); excludes
-    /// `shapes` and `flood`.
+    /// `shapes` and `flood`. The rings do not avoid other bodies' particles: keep the annulus
+    /// clear of lattice bodies (ring walls that end at its radii are what it is for).
     #[serde(default)]
     pub rings: Option<RingFill>,
     /// Initial velocity (m/s).
