@@ -257,13 +257,13 @@ impl Scene {
     }
 }
 
-/// Lattice nodes of a zone's buffer: within the zone depth behind its surface.
 /// The lattice nodes of a ring fill's annulus.
 fn annulus_nodes(rf: &super::description::RingFill, lat: &Lattice) -> Vec<[i64; 3]> {
     let annulus = pumpsph_geometry::shapes::Shape::Annulus { base: rf.center, axis: [0.0, 0.0, 1.0], inner: rf.r_in, outer: rf.r_out, length: 0.0 };
     Region { shapes: vec![annulus], minus: vec![] }.fill(lat)
 }
 
+/// Lattice nodes of a zone's buffer: within the zone depth behind its surface.
 fn buffer_nodes(z: &pumpsph_core::open_boundary::OpenBoundarySpec, lat: &pumpsph_geometry::shapes::Lattice) -> Vec<[i64; 3]> {
     use pumpsph_core::open_boundary::ZoneSurface;
     let depth = z.layers as f64 * lat.dp;
