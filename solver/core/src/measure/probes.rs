@@ -66,6 +66,9 @@ pub fn probe_in<D: Dim>(sim: &Simulation<D>, point: [f64; 3], mode: ProbeMode) -
 
 fn wall_probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &K) -> ProbeValue {
     let c = sim.constants();
+    // A fluid particle's volume is its mass over its density, with the scheme's mass (under
+    // DFSPH the kernel-sum density is made with it; see `Simulation::fluid_particle_mass`).
+    let m = sim.fluid_particle_mass() as crate::math::Real;
     let g = sim.setup().physics.gravity;
     let x = D::narrow(D::P::from3(point));
     let xw = point;
@@ -79,7 +82,7 @@ fn wall_probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &
             let r2 = d.length_squared();
             if r2 < s2 {
                 let rho = f.rho[i] as f64;
-                let w = k.w(r2.sqrt()) as f64 * c.mass as f64 / rho;
+                let w = k.w(r2.sqrt()) as f64 * m as f64 / rho;
                 let xf = f.pos64[i].to3();
                 let lift: f64 = (0..3).map(|a| g[a] * (xw[a] - xf[a])).sum();
                 acc.0 += w;
@@ -118,7 +121,7 @@ pub fn probe<D: Dim>(sim: &Simulation<D>, point: [f64; 3]) -> ProbeValue {
 }
 
 fn probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &K) -> ProbeValue {
-    let c = sim.constants();
+    let m = sim.fluid_particle_mass() as crate::math::Real;
     let f = sim.fluid();
     let x = D::narrow(D::P::from3(point));
     let s2 = k.support() * k.support();
@@ -129,7 +132,7 @@ fn probe_with<D: Dim, K: Kernel>(sim: &Simulation<D>, point: [f64; 3], k: &K) ->
                 let d = x - f.pos[i];
                 let r2 = d.length_squared();
                 if r2 < s2 {
-                    let w = k.w(r2.sqrt()) as f64 * (c.mass / f.rho[i]) as f64;
+                    let w = k.w(r2.sqrt()) as f64 * (m / f.rho[i]) as f64;
                     acc.0 += w;
                     acc.1 += w * sim.fluid_pressure(i) as f64;
                     let v = f.vel[i].to3();

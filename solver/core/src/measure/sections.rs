@@ -145,6 +145,8 @@ impl Section {
 /// Evaluate a section on the current fluid.
 pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
     let c = sim.constants();
+    // A particle's volume: the scheme's particle mass over its density (`fluid_particle_mass`).
+    let m = sim.fluid_particle_mass() as crate::math::Real;
     let f = sim.fluid();
     let thick = s.thickness.unwrap_or(2.0 * c.h as f64);
     let half = 0.5 * thick;
@@ -157,7 +159,7 @@ pub fn section<D: Dim>(sim: &Simulation<D>, s: &Section) -> SectionValue {
                 let (dn, n, inside) = s.locate(d, D::D);
                 if dn.abs() <= half && inside {
                     let v = f.vel[i].to3();
-                    let vol = (c.mass / f.rho[i]) as f64;
+                    let vol = (m / f.rho[i]) as f64;
                     acc.0 += vol;
                     acc.1 += vol * dot3([v[0] as f64, v[1] as f64, v[2] as f64], n);
                     acc.2 += vol * sim.fluid_pressure(i) as f64;
