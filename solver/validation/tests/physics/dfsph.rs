@@ -74,7 +74,7 @@ fn dfsph_dambreak_2d_front_follows_martin_moyce() {
     // study's DFSPH row. Artificial viscosity 0.02: the WCSPH case's 0.1 (tuned with its sound
     // speed) holds the DFSPH front back, 10.8 % behind Martin & Moyce on average (0.05: 8.1 %,
     // 0.02: 6.0 %).
-    let r = crate::validation_coarse::run_row_with("studies/dambreak_2d.toml", "a/20 & alpha 0.02 & DFSPH", None, &toml::Table::new());
+    let r = crate::validation_coarse::run_row("studies/dambreak_2d.toml", "a/20 & alpha 0.02 & DFSPH", None);
     // The run completes; at this coarse spacing (2 672 particles) the classifier calls it
     // degraded for its particle-scale density noise (99th percentile 3.7 % against 1 %).
     assert!(matches!(r.outcome, pumpsph_validation::study::Outcome::Completed | pumpsph_validation::study::Outcome::Degraded(_)), "{}", r.outcome.detail());
@@ -122,7 +122,7 @@ fn dfsph_solves_stopped_at_their_cap_degrade_a_study_run() {
     // The stability map's row "DFSPH at most 5 iterations": solves that stop at the cap above
     // their tolerance (but within the failure factor, so the run goes on) are reported by the
     // study's classifier, not accepted silently (measured over 0.5 s: 88 of 647 steps).
-    let r = crate::validation_coarse::run_row_with("studies/stability_2d.toml", "DFSPH at most 5 iterations", Some(0.2), &toml::Table::new());
+    let r = crate::validation_coarse::run_row("studies/stability_2d.toml", "DFSPH at most 5 iterations", Some(0.2));
     let detail = r.outcome.detail();
     assert!(matches!(r.outcome, pumpsph_validation::study::Outcome::Degraded(_)), "{}", detail);
     assert!(detail.contains("stopped at the iteration cap above tolerance"), "{detail}");
@@ -135,13 +135,9 @@ fn dfsph_stoker_wet_bed_bore_and_plateau_match_the_shallow_water_solution() {
     // plateau 39.6 mm. Measured (2026-12-24): front 0.87 % off on average, bore speed 0.09 %,
     // plateau 1.5 % shallow (WCSPH with the paper's physics: 2.2 %, -4.0 %, -10.5 %). With nu
     // a hundred times water's the front is 3.4 % off and the bore 8.1 % slow: red.
-    let r = crate::validation_coarse::run_row_with("studies/stoker_2d_dfsph.toml", "dp 5 mm (2 bed layers) & DFSPH, laminar (no SPS)", None, &toml::Table::new());
-    assert_eq!(r.metric("window_samples"), Some(100.0), "the run must cover the whole window ({})", r.outcome.detail());
-    let front = r.metric("bore_front_mean_rel").expect("front");
-    let speed = r.metric("bore_speed_error").expect("speed");
-    let depth = r.metric("plateau_depth_error").expect("depth");
+    let r = crate::validation_coarse::run_row("studies/stoker_2d_dfsph.toml", "dp 5 mm (2 bed layers) & DFSPH, laminar (no SPS)", None);
+    let [front, speed, depth] = crate::validation_coarse::stoker_errors(&r);
     assert!(front < 0.03, "bore front: mean relative error {front:.3} against Stoker (tolerance 0.03)");
     assert!(speed < 0.03, "bore speed: relative error {speed:.3} against Stoker's 0.982 m/s (tolerance 0.03)");
     assert!(depth < 0.05, "plateau depth: mean relative error {depth:.3} against Stoker's 39.6 mm (tolerance 0.05)");
 }
-

@@ -26,7 +26,6 @@ use crate::common;
 
 use pumpsph_core::params::{DfsphParams, Integrator};
 use pumpsph_core::D2;
-use pumpsph_scene::Scene;
 
 const R1: f64 = 1.0e-3;
 const R2: f64 = 2.0e-3;
@@ -62,7 +61,7 @@ struct Outcome {
 }
 
 /// Run the scene at `n` particles across the gap, under DFSPH with `dfsph`.
-fn run(n: usize, dfsph: bool, edit: &impl Fn(&mut Scene)) -> Outcome {
+fn run(n: usize, dfsph: bool) -> Outcome {
     let dp = (R2 - R1) / n as f64;
     let mut scene = common::scene_with("validation/taylor_couette_2d.toml", |t| {
         common::set(t, "numerics", "dp", toml::Value::Float(dp));
@@ -70,7 +69,6 @@ fn run(n: usize, dfsph: bool, edit: &impl Fn(&mut Scene)) -> Outcome {
     if dfsph {
         scene.numerics.integrator = Integrator::Dfsph(DfsphParams::default());
     }
-    edit(&mut scene);
     let mut sim = scene.build_into::<D2>().expect("build");
     let end = scene.run.end_time;
     let (mut ti, mut to, mut tw) = (0.0, 0.0, 0.0);
@@ -117,7 +115,7 @@ fn run(n: usize, dfsph: bool, edit: &impl Fn(&mut Scene)) -> Outcome {
 }
 
 fn check(dfsph: bool) {
-    let o: Vec<Outcome> = [10, 20].iter().map(|&n| run(n, dfsph, &|_| {})).collect();
+    let o: Vec<Outcome> = [10, 20].iter().map(|&n| run(n, dfsph)).collect();
     let order = (o[0].l2 / o[1].l2).log2();
     assert!(order > 0.8, "profile convergence order {order:.2} (10 -> 20 across)");
     assert!(o[1].l2 < 0.05, "profile L2 at 20 across {:.2} % (tolerance 5 %)", 100.0 * o[1].l2);

@@ -11,14 +11,9 @@ fn study(rel: &str) -> StudySpec {
     StudySpec::load(&common::config(rel)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Run one variant (by label) of a shipped study file.
-fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_validation::study::RunRecord {
-    run_row_with(rel, label, end_time, &toml::Table::new())
-}
-
-/// [`run_row`] with further scene overrides (dotted paths, as a study's `set`) on top of the
-/// variant's.
-pub(crate) fn run_row_with(rel: &str, label: &str, end_time: Option<f64>, extra: &toml::Table) -> pumpsph_validation::study::RunRecord {
+/// Run one variant of a shipped study file, named by its label on every axis it needs
+/// (`"a/20 & alpha 0.1 & WCSPH"`: the first variant with all of them).
+pub(crate) fn run_row(rel: &str, label: &str, end_time: Option<f64>) -> pumpsph_validation::study::RunRecord {
     let mut spec = study(rel);
     if end_time.is_some() {
         spec.study.end_time = end_time;
@@ -32,7 +27,6 @@ pub(crate) fn run_row_with(rel: &str, label: &str, end_time: Option<f64>, extra:
         .unwrap_or_else(|| panic!("no variant {label}"));
     let mut table: toml::Table = toml::from_str(&text).expect("toml");
     pumpsph_validation::study::apply_overrides(&mut table, &set, "test").expect("overrides");
-    pumpsph_validation::study::apply_overrides(&mut table, extra, "test").expect("overrides");
     let scene = pumpsph_scene::Scene::from_toml(
         &toml::to_string(&table).expect("toml"),
         label,
@@ -117,11 +111,15 @@ fn stoker_wet_bed_bore_runs_at_the_shallow_water_speed() {
     // 5 mm: front 2.1 % off on average, bore 4 % slow, plateau 10 % shallow.
     let r = run_row("studies/stoker_2d.toml", "dp 5 mm (2 bed layers) & run 5 (laminar+SPS, delta, shifting 1)", None);
     assert_eq!(r.outcome, Outcome::Completed, "{}", r.outcome.detail());
-    assert_eq!(r.metric("window_samples"), Some(100.0), "the run must cover the whole window");
-    let front = r.metric("bore_front_mean_rel").expect("front");
-    let speed = r.metric("bore_speed_error").expect("speed");
-    let depth = r.metric("plateau_depth_error").expect("depth");
+    let [front, speed, depth] = stoker_errors(&r);
     assert!(front < 0.05, "bore front: mean relative error {front:.3} against Stoker (tolerance 0.05)");
     assert!(speed < 0.08, "bore speed: relative error {speed:.3} against Stoker's 0.982 m/s (tolerance 0.08)");
     assert!(depth < 0.15, "plateau depth: mean relative error {depth:.3} against Stoker's 39.6 mm (tolerance 0.15)");
+}
+
+/// A wet-bed run's errors against Stoker: `[front mean, bore speed, plateau depth]`, relative;
+/// the run must have covered the whole window.
+pub(crate) fn stoker_errors(r: &pumpsph_validation::study::RunRecord) -> [f64; 3] {
+    assert_eq!(r.metric("window_samples"), Some(100.0), "the run must cover the whole window ({})", r.outcome.detail());
+    ["bore_front_mean_rel", "bore_speed_error", "plateau_depth_error"].map(|m| r.metric(m).unwrap_or_else(|| panic!("metric {m}")))
 }
