@@ -116,6 +116,24 @@ const CASES: &[Case] = &[
         },
         names: &["bad.toml", "fluid[0].rings.kind", "2D"],
     },
+    Case {
+        what: "a sheet wall with no edge",
+        input: Input::Scene {
+            fixture: W2,
+            from: "{ kind = \"tank_walls\", lo = [-0.03, -0.03, 0.0], hi = [0.43, 0.5, 0.0], layers = 3, open = [\"+y\"] }",
+            to: "{ kind = \"sheet\", corner = [0.2, 0.0, 0.0], edges = [] }",
+        },
+        names: &["bad.toml", "bodies[0].parts[0].edges", "1 edge"],
+    },
+    Case {
+        what: "a sheet wall shorter than the spacing",
+        input: Input::Scene {
+            fixture: W2,
+            from: "{ kind = \"tank_walls\", lo = [-0.03, -0.03, 0.0], hi = [0.43, 0.5, 0.0], layers = 3, open = [\"+y\"] }",
+            to: "{ kind = \"sheet\", corner = [0.2, 0.0, 0.0], edges = [[0.0, 0.001, 0.0]] }",
+        },
+        names: &["bad.toml", "bodies[0].parts[0].edges[0]", "[0.01, 1000]"],
+    },
     Case { what: "an Euler step every 0 steps", input: Input::Scene { fixture: W2, from: "euler_every = 40", to: "euler_every = 0" }, names: &["numerics.integrator.euler_every"] },
     Case { what: "a node config with an unknown section field", input: Input::Node("scene = \"plants/paddle_loop_2d.toml\"\n[run]\nspeed = 3\n"), names: &["bad.toml", "speed"] },
     Case {

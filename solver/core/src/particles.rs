@@ -40,6 +40,11 @@ pub struct ParticleSet<D: Dim> {
     pub body: Vec<u16>,
     /// SPS stress divided by density, tau/rho (m^2/s^2); fluid only, zero otherwise.
     pub tau: Vec<D::T>,
+    /// Boundary sets with sheet walls only (else empty): each particle's sheet weight, its
+    /// boundary volume over the lattice's `dp^D` (Akinci et al. 2012), or 0 for a lattice wall
+    /// particle. See `Simulation::add_sheet`.
+    #[serde(default)]
+    pub sheet: Vec<Real>,
 }
 
 impl<D: Dim> Default for ParticleSet<D> {
@@ -54,6 +59,7 @@ impl<D: Dim> Default for ParticleSet<D> {
             id: Vec::new(),
             body: Vec::new(),
             tau: Vec::new(),
+            sheet: Vec::new(),
         }
     }
 }
@@ -80,6 +86,9 @@ impl<D: Dim> ParticleSet<D> {
         self.id.push(id);
         self.body.push(body);
         self.tau.push(D::T::default());
+        if !self.sheet.is_empty() {
+            self.sheet.push(0.0);
+        }
     }
 
     /// Reorder every array so that new index `i` holds old index `order[i]`.
@@ -98,6 +107,15 @@ impl<D: Dim> ParticleSet<D> {
         apply(&mut self.id, order);
         apply(&mut self.body, order);
         apply(&mut self.tau, order);
+        if !self.sheet.is_empty() {
+            apply(&mut self.sheet, order);
+        }
+    }
+
+    /// Whether particle `i` is a sheet wall's.
+    #[inline(always)]
+    pub fn is_sheet(&self, i: usize) -> bool {
+        self.sheet.get(i).is_some_and(|&w| w > 0.0)
     }
 
     /// Refresh the f32 positions from the master positions.

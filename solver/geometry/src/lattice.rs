@@ -885,3 +885,92 @@ mod ring_tests {
         assert_eq!(ring_points([0.0; 3], 0.0, 1.0e-3, 1.0e-3).len(), 3);
     }
 }
+
+/// A flat sheet wall: the segment (2D, one edge) or rectangle (3D, two perpendicular edges)
+/// from `corner` along `edges`, one particle thick (see `Simulation::add_sheet`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlatSheet {
+    /// One corner (m).
+    pub corner: [f64; 3],
+    /// The edges from it (m): one in 2D, two perpendicular ones in 3D.
+    pub edges: Vec<[f64; 3]>,
+}
+
+impl FlatSheet {
+    /// Particles on the sheet: a grid of `ceil(|e| / dp)` equal intervals along each edge, the
+    /// rims included, so that no two neighbours are more than `dp` apart.
+    pub fn points(&self, dp: f64) -> Vec<[f64; 3]> {
+        let counts: Vec<usize> = self.edges.iter().map(|e| ((norm(*e) / dp) - 1e-9).ceil().max(1.0) as usize).collect();
+        let mut out = vec![self.corner];
+        for (e, n) in self.edges.iter().zip(&counts) {
+            out = out
+                .iter()
+                .flat_map(|p| (0..=*n).map(move |i| {
+                    let t = i as f64 / *n as f64;
+                    [p[0] + t * e[0], p[1] + t * e[1], p[2] + t * e[2]]
+                }))
+                .collect();
+        }
+        out
+    }
+
+    /// Distance from `p` to the sheet (m).
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        let mut q = self.corner;
+        for e in &self.edges {
+            let l2 = dot(*e, *e);
+            let d = [p[0] - self.corner[0], p[1] - self.corner[1], p[2] - self.corner[2]];
+            let t = if l2 > 0.0 { (dot(d, *e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            for k in 0..3 {
+                q[k] += t * e[k];
+            }
+        }
+        norm([p[0] - q[0], p[1] - q[1], p[2] - q[2]])
+    }
+
+    /// The lattice nodes within half a spacing of the sheet: no fluid starts there.
+    pub fn nodes(&self, lat: &crate::shapes::Lattice) -> Vec<[i64; 3]> {
+        let mut lo = self.corner;
+        let mut hi = self.corner;
+        for e in &self.edges {
+            for k in 0..3 {
+                let (a, b) = (lo[k] + e[k].min(0.0), hi[k] + e[k].max(0.0));
+                (lo[k], hi[k]) = (a, b);
+            }
+        }
+        let (a, b) = lat.range(lo, hi, lat.dp);
+        lat.select(a, b, |p| self.distance(p) < 0.5 * lat.dp - 1e-9 * lat.dp)
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+#[cfg(test)]
+mod sheet_tests {
+    use super::FlatSheet;
+    use crate::shapes::Lattice;
+
+    #[test]
+    fn a_sheet_is_one_layer_at_most_a_spacing_apart_and_takes_the_nodes_beside_it() {
+        let lat = Lattice { origin: [0.0; 3], dp: 0.01, dim: 2 };
+        let s = FlatSheet { corner: [0.2, 0.0, 0.0], edges: vec![[0.0, 0.105, 0.0]] };
+        let pts = s.points(lat.dp);
+        assert_eq!(pts.len(), 12);
+        assert!(pts.windows(2).all(|w| (w[1][1] - w[0][1] - 0.105 / 11.0).abs() < 1e-12));
+        // The sheet runs through the column of nodes x = 0.2: those are taken, no others.
+        let nodes = s.nodes(&lat);
+        assert!(nodes.iter().all(|n| n[0] == 20), "{nodes:?}");
+        assert_eq!(nodes.len(), 11);
+        // A rectangle in 3D: distance to an edge and to the face.
+        let r = FlatSheet { corner: [0.0; 3], edges: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] };
+        assert!((r.distance([0.5, 0.5, 0.3]) - 0.3).abs() < 1e-12);
+        assert!((r.distance([1.3, 0.5, 0.4]) - 0.5).abs() < 1e-12);
+        assert_eq!(r.points(0.25).len(), 25);
+    }
+}

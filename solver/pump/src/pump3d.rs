@@ -89,6 +89,14 @@ pub struct Pump3d {
     /// the shaft torque (docs/2026-12-16-pump-3d-zones-head-budget-drift.md). Default false.
     #[serde(default)]
     pub shroud_rings: bool,
+    /// Make the blades sheet walls (`Simulation::add_sheet`, WCSPH only): one layer of
+    /// particles on each blade's camber surface, at most `dp` apart along it and across the
+    /// passage, wetted on both sides with each side's own pressure, instead of lattice blades
+    /// `blade_layers` particles thick. The lattice nodes within half a spacing of the camber
+    /// are taken, so a blade is about one spacing thick (its wetted faces half a spacing
+    /// either side of the sheet) at every spacing. Default false.
+    #[serde(default)]
+    pub blade_sheets: bool,
     /// Volute base-circle diameter d3 at the tongue (m), larger than d2.
     pub d3: f64,
     /// Axial width of the volute (m).
@@ -256,15 +264,15 @@ impl Pump3d {
     /// see the module notes on resolution limits.
     pub fn dp_violation(&self, dp: f64) -> Option<(&'static str, f64, String)> {
         let pitch_normal = 2.0 * PI * self.r1() * self.beta1_deg.to_radians().sin() / self.blades as f64;
-        let slit = pitch_normal - self.blade_layers as f64 * dp;
+        let slit = pitch_normal - self.blade_particles() * dp;
         if slit < 1.5 * dp {
             return Some((
                 "beta1_deg",
                 self.beta1_deg,
                 format!(
-                    "leaves an inlet slit of {:.1} mm between blades {} particles thick at dp = {dp} m (2 pi r1 sin beta1 / Z - blade_layers dp); at least 1.5 dp is needed: raise beta1 or d1, or lower dp",
+                    "leaves an inlet slit of {:.1} mm between blades {} particles thick at dp = {dp} m (2 pi r1 sin beta1 / Z - blade_layers dp, one layer for sheet blades); at least 1.5 dp is needed: raise beta1 or d1, or lower dp",
                     slit * 1e3,
-                    self.blade_layers
+                    self.blade_particles()
                 ),
             ));
         }
@@ -292,6 +300,15 @@ impl Pump3d {
             }
         }
         None
+    }
+
+    /// A blade's thickness in spacings: `blade_layers`, or 1 for sheet blades.
+    fn blade_particles(&self) -> f64 {
+        if self.blade_sheets {
+            1.0
+        } else {
+            self.blade_layers as f64
+        }
     }
 
     fn local(&self, p: [f64; 3]) -> Local {
@@ -425,7 +442,61 @@ impl Pump3d {
         let pitch = 2.0 * PI / self.blades as f64;
         let d = (l.theta - theta_c).rem_euclid(pitch);
         let d = d.min(pitch - d);
-        l.r * d * self.blade_profile().beta_at(l.r).sin() <= 0.5 * self.blade_layers as f64 * dp + 1e-12
+        let normal = l.r * d * self.blade_profile().beta_at(l.r).sin();
+        if self.blade_sheets {
+            normal < 0.5 * dp * (1.0 - 1e-9)
+        } else {
+            normal <= 0.5 * self.blade_layers as f64 * dp + 1e-12
+        }
+    }
+
+    /// Is `p` a blade's place (not a shroud's)?
+    pub fn is_blade(&self, p: [f64; 3], dp: f64) -> bool {
+        let l = self.local(p);
+        l.z >= 0.0 && l.z <= self.width_at(l.r) && self.in_blade(&l, dp, &self.camber_table(dp))
+    }
+
+    fn camber_table(&self, dp: f64) -> Vec<(f64, f64)> {
+        self.blade_profile().camber(((0.5 * (self.d2 - self.d1)) / (0.25 * dp)).ceil().max(8.0) as usize)
+    }
+
+    /// The blades as sheets (see [`Pump3d::blade_sheets`]): on each camber surface, points at
+    /// equal arc-length steps of at most `dp` from the leading to the trailing edge, and at
+    /// each of them equal axial steps of at most `dp` from the hub shroud's wetted face to the
+    /// front shroud's, both faces included.
+    pub fn blade_sheet_points(&self, dp: f64) -> Vec<[f64; 3]> {
+        // The camber line of blade 0, finely, and its arc length.
+        let fine = self.blade_profile().camber(2000);
+        let mut s = vec![0.0];
+        for w in fine.windows(2) {
+            let ((ra, ta), (rb, tb)) = (w[0], w[1]);
+            let (xa, ya, xb, yb) = (ra * ta.cos(), ra * ta.sin(), rb * tb.cos(), rb * tb.sin());
+            s.push(s[s.len() - 1] + ((xb - xa).powi(2) + (yb - ya).powi(2)).sqrt());
+        }
+        let length = s[s.len() - 1];
+        let steps = (length / dp - 1e-9).ceil().max(1.0) as usize;
+        let pitch = 2.0 * PI / self.blades as f64;
+        let mut out = Vec::new();
+        let mut j = 0;
+        for i in 0..=steps {
+            let target = length * i as f64 / steps as f64;
+            while j + 2 < s.len() && s[j + 1] < target {
+                j += 1;
+            }
+            let t = ((target - s[j]) / (s[j + 1] - s[j])).clamp(0.0, 1.0);
+            let r = fine[j].0 + t * (fine[j + 1].0 - fine[j].0);
+            let theta = fine[j].1 + t * (fine[j + 1].1 - fine[j].1);
+            let b = self.width_at(r);
+            let levels = (b / dp - 1e-9).ceil().max(1.0) as usize;
+            for k in 0..self.blades {
+                let th = theta + k as f64 * pitch;
+                for m in 0..=levels {
+                    let z = self.z_hub() + b * m as f64 / levels as f64;
+                    out.push([self.center[0] + r * th.cos(), self.center[1] + r * th.sin(), z]);
+                }
+            }
+        }
+        out
     }
 
     /// The lattice box that holds the pump and its casing walls `layers` thick.
@@ -457,7 +528,7 @@ impl Pump3d {
     fn classify(&self, lat: &Lattice, layers: usize) -> ([i64; 3], [usize; 3], Vec<Zone>) {
         let (lo, hi) = self.node_box(lat, layers);
         let n = [0, 1, 2].map(|k| (hi[k] - lo[k] + 1).max(0) as usize);
-        let camber = self.blade_profile().camber(((0.5 * (self.d2 - self.d1)) / (0.25 * lat.dp)).ceil().max(8.0) as usize);
+        let camber = self.camber_table(lat.dp);
         use rayon::prelude::*;
         let zones: Vec<Zone> = (0..n[2])
             .into_par_iter()

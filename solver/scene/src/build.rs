@@ -64,6 +64,7 @@ impl Scene {
                 Region { shapes: shapes.clone(), minus: minus.clone() }.shell(lat, *layers)
             }
             PartSpec::Rings(rf) => annulus_nodes(rf, lat),
+            PartSpec::Sheet { corner, edges } => flat_sheet(*corner, edges).nodes(lat),
             PartSpec::Impeller2d(im) => raster(&im.segments(lat.dp)),
             PartSpec::Volute2d(v) => raster(&v.segments(lat.dp)),
             PartSpec::Impeller3d {} | PartSpec::Casing3d { .. } => {
@@ -119,7 +120,7 @@ impl Scene {
                     }
                 }
             }
-            if nodes.is_empty() {
+            if nodes.is_empty() && !b.parts.iter().any(|p| matches!(p, PartSpec::Sheet { .. })) {
                 return Err(SolverError::SceneValue {
                     file: self.file.clone(),
                     field: format!("bodies[{i}].parts"),
@@ -144,7 +145,23 @@ impl Scene {
                     pts.extend(pumpsph_geometry::lattice::ring_points(rf.center, rf.r_in, rf.r_out, lat.dp));
                 }
             }
+            // Sheet parts: their nodes block the rest (`occupied`); their particles sit on the
+            // sheet, weighed against the body's other particles.
+            let sheets: Vec<_> = b.parts.iter().filter_map(|p| if let PartSpec::Sheet { corner, edges } = p { Some(flat_sheet(*corner, edges)) } else { None }).collect();
+            pts.retain(|q| sheets.iter().all(|s| s.distance(*q) >= 0.5 * lat.dp - 1e-9 * lat.dp));
+            let mut sheet_pts: Vec<[f64; 3]> = sheets.iter().flat_map(|s| s.points(lat.dp)).collect();
+            // Sheet blades: their lattice nodes block the fluid fill; their particles sit on the
+            // camber surfaces.
+            if let Some(pm) = self.pump3d.as_ref().filter(|p| p.blade_sheets) {
+                if b.parts.iter().any(|p| matches!(p, PartSpec::Impeller3d {})) {
+                    pts.retain(|q| !pm.is_blade(*q, lat.dp));
+                    sheet_pts.extend(pm.blade_sheet_points(lat.dp));
+                }
+            }
             sim.add_boundary(id, &pts)?;
+            if !sheet_pts.is_empty() {
+                sim.add_sheet(id, &sheet_pts)?;
+            }
         }
         for (i, z) in self.open_boundaries.iter().enumerate() {
             // Nodes outside the domain box would be removed as escaped once they become fluid,
@@ -255,6 +272,11 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// A `sheet` part's geometry (in 2D on the plane z = 0).
+fn flat_sheet(corner: [f64; 3], edges: &[[f64; 3]]) -> pumpsph_geometry::lattice::FlatSheet {
+    pumpsph_geometry::lattice::FlatSheet { corner, edges: edges.to_vec() }
 }
 
 /// The lattice nodes of a ring fill's annulus.

@@ -330,6 +330,18 @@ pub enum PartSpec {
     /// later body fills them), and the body's particles from its other parts inside the
     /// annulus are replaced by the rings.
     Rings(RingFill),
+    /// A flat wall one particle thick, wetted on both sides (see
+    /// `pumpsph_core::simulation::Simulation::add_sheet`): a segment (2D) or rectangle (3D)
+    /// of particles at most `dp` apart, off the lattice, whose lattice nodes within half a
+    /// spacing are taken (no fluid or later body fills them). A thin plate keeps its place and
+    /// the water on each side its own pressure at any spacing. WCSPH only.
+    Sheet {
+        /// One corner (m).
+        corner: [f64; 3],
+        /// The edges from the corner (m): one in 2D, two perpendicular ones in 3D, each at least
+        /// one spacing long.
+        edges: Vec<[f64; 3]>,
+    },
     /// A closed triangle mesh (binary/ASCII STL or legacy VTK polydata).
     Mesh {
         /// Path, relative to the scene file.
@@ -410,6 +422,55 @@ impl RingFill {
         }
         Ok(())
     }
+}
+
+/// Check a `sheet` part: as many edges as the sheet has dimensions, finite, each at least
+/// `dp`, perpendicular in 3D and in the plane in 2D, the sheet inside the domain box; WCSPH.
+#[allow(clippy::too_many_arguments)]
+fn check_sheet(c: &Checker, f: &str, dim: usize, dp: f64, integrator: Integrator, domain: &DomainSpec, corner: [f64; 3], edges: &[[f64; 3]]) -> Result<()> {
+    if matches!(integrator, Integrator::Dfsph(_)) {
+        return Err(c.err(&format!("{f}.kind"), "sheet", "is not available under DFSPH (its walls are lattices a kernel support deep): use a shell or solid part"));
+    }
+    if edges.len() != dim - 1 {
+        return Err(c.err(&format!("{f}.edges"), edges.len(), &format!("must hold {} edge(s) in {dim}D", dim - 1)));
+    }
+    c.finite3(&format!("{f}.corner"), corner)?;
+    if dim == 2 && corner[2] != 0.0 {
+        return Err(c.err(&format!("{f}.corner[2]"), corner[2], "must be 0 in 2D"));
+    }
+    for (k, e) in edges.iter().enumerate() {
+        c.finite3(&format!("{f}.edges[{k}]"), *e)?;
+        if dim == 2 && e[2] != 0.0 {
+            return Err(c.err(&format!("{f}.edges[{k}][2]"), e[2], "must be 0 in 2D"));
+        }
+        let len = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+        c.range(&format!("{f}.edges[{k}]"), len, dp, 1e3, false)?;
+    }
+    if dim == 3 {
+        let (a, b) = (edges[0], edges[1]);
+        let cos = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / ((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2])).sqrt();
+        if cos.abs() > 1e-6 {
+            return Err(c.err(&format!("{f}.edges"), format!("{edges:?}"), "must be perpendicular (a rectangle)"));
+        }
+    }
+    let corners: Vec<[f64; 3]> = match edges {
+        [a] => vec![corner, [corner[0] + a[0], corner[1] + a[1], corner[2] + a[2]]],
+        [a, b, ..] => (0..4)
+            .map(|m| {
+                let (s, t) = ((m & 1) as f64, (m >> 1) as f64);
+                [0, 1, 2].map(|k| corner[k] + s * a[k] + t * b[k])
+            })
+            .collect(),
+        [] => vec![corner],
+    };
+    for q in corners {
+        for k in 0..dim {
+            if q[k] < domain.lo[k] || q[k] > domain.hi[k] {
+                return Err(c.err(&format!("{f}.corner"), format!("{corner:?}"), "must keep the sheet inside the domain box"));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `[[bodies]]`.
@@ -809,6 +870,7 @@ impl Scene {
                     PartSpec::Shell { layers, .. } => c.range(&format!("{f}.layers"), *layers as f64, 1.0, 10.0, false)?,
                     PartSpec::Solid { .. } => {}
                     PartSpec::Rings(rf) => rf.check(&c, &f, d, n.dp, &self.domain)?,
+                    PartSpec::Sheet { corner, edges } => check_sheet(&c, &f, d, n.dp, n.integrator, &self.domain, *corner, edges)?,
                     PartSpec::Impeller2d(im) => {
                         if d != 2 {
                             return Err(c.err(&format!("{f}.kind"), "impeller2d", "is a 2D part: use a mesh in 3D"));
@@ -894,6 +956,9 @@ impl Scene {
             }
             if let Some((field, v, allowed)) = pm.violation().or_else(|| pm.dp_violation(self.numerics.dp)) {
                 return Err(c.err(&format!("pump3d.{field}"), v, &allowed));
+            }
+            if pm.blade_sheets && matches!(self.numerics.integrator, Integrator::Dfsph(_)) {
+                return Err(c.err("pump3d.blade_sheets", true, "is not available under DFSPH (its walls are lattices a kernel support deep)"));
             }
             for (i, b) in self.bodies.iter().enumerate() {
                 let off = (0..3).map(|k| (b.center[k] - pm.center[k]).powi(2)).sum::<f64>().sqrt();

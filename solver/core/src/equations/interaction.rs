@@ -69,6 +69,8 @@ pub(crate) struct LoopConfig<V> {
     pub tensile: bool,
     /// 1 / W(dp), the correction's normalisation.
     pub inv_w_dp: Real,
+    /// Some walls are sheets (`simulation::sheets`): their pairs take the sheet path.
+    pub sheets: bool,
 }
 
 impl<V> LoopConfig<V> {
@@ -112,6 +114,8 @@ pub(crate) struct Views<'a, D: Dim> {
     pub xyz_b: &'a Coords,
     /// No-slip ghost velocities of the active boundary particles (empty unless no-slip).
     pub ghost_vel: &'a [D::V],
+    /// The effective gravity `g - a_w` at each active boundary particle (empty without sheets).
+    pub sheet_g: &'a [D::V],
     /// Whether each body moves.
     pub body_moving: &'a [bool],
     /// Whether each body is the buffer of a pressure outlet with gradient coupling.
@@ -557,7 +561,7 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
     buf: &mut Vec<u32>,
     acc: &mut FluidOut<D>,
 ) {
-    let Views { bound, press_b, inv_rho_b, xyz_b, ghost_vel, body_moving, body_zone, .. } = v;
+    let Views { bound, press_b, inv_rho_b, xyz_b, ghost_vel, sheet_g, body_moving, body_zone, .. } = v;
     let support2 = kernel.support() * kernel.support();
     for r in 0..rows_b.len {
         let (s, e) = rows_b.ranges[r];
@@ -573,6 +577,27 @@ fn boundary_neighbours<D: Dim, K: Kernel>(
             let grad = dr * fac;
             let inv_b = inv_rho_b[b];
             let in_shifting = cfg.shifting && in_shifting_sums(cfg, body_moving, bound.body[b] as usize);
+            if cfg.sheets && bound.is_sheet(b) {
+                if cfg.track_nearest && r2 < acc.min_bd2 {
+                    acc.min_bd2 = r2;
+                    acc.nearest = b as u32;
+                }
+                let pair = SheetPair { dr, r2, grad, dv: va - bound.vel[b], rho: rho_a, inv_rho: inv_a, fab: cfg.tensile_weight(kernel, r) };
+                // Seen from the fluid particle: the sheet at the pressure extrapolated to it.
+                let p_b = p_a - rho_a * sheet_g[b].dot(dr);
+                let ace = pair.eval::<D>(cfg, p_a, p_b, &mut acc.visc);
+                let weight = bound.sheet[b];
+                acc.ace += ace * weight;
+                acc.ar += weight * cfg.mass * pair.dv.dot(grad);
+                let vol_b = cfg.mass * weight * inv_a;
+                if in_shifting {
+                    acc.gradc += grad * vol_b;
+                    acc.divr -= dr.dot(grad) * vol_b;
+                } else if cfg.zone_gradient {
+                    acc.zone_s += grad * vol_b;
+                }
+                continue;
+            }
             if cfg.zone_gradient && zone_pair::<D>(cfg, body_zone, bound.body[b] as usize, in_shifting, dr, grad, inv_b, acc) {
                 continue;
             }
@@ -656,6 +681,10 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
         };
         let pa = bound.pos[a];
         let va = bound.vel[a];
+        if cfg.sheets && bound.is_sheet(a) {
+            *o = sheet_loads::<D, K>(cfg, kernel, v, a, rows, buf);
+            return;
+        }
         let va_ghost = if cfg.no_slip { ghost_vel[a] } else { va };
         let rho_a = bound.rho[a];
         let inv_a = inv_rho_b[a];
@@ -687,6 +716,63 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
         }
         *o = acc;
     });
+}
+
+/// A fluid-sheet pair as either loop sees it: `dr`, `grad` and `dv` from the particle whose
+/// acceleration is wanted; `rho` the fluid particle's density, which the sheet takes too.
+struct SheetPair<V> {
+    dr: V,
+    r2: Real,
+    grad: V,
+    dv: V,
+    rho: Real,
+    inv_rho: Real,
+    fab: Real,
+}
+
+impl<V: VectorOps<Real>> SheetPair<V> {
+    /// The pair's acceleration on its first particle per unit sheet weight (pressure `p_a`
+    /// there, `p_b` at the other), with the viscous pair at the mirrored velocity under
+    /// no-slip; the continuity term is the caller's. Updates the viscous time-step term.
+    #[inline(always)]
+    fn eval<D: Dim<V = V>>(&self, cfg: &LoopConfig<V>, p_a: Real, p_b: Real, visc: &mut Real) -> V {
+        let dv_visc = if cfg.no_slip { self.dv * 2.0 } else { self.dv };
+        let (mut ace, mut ar) = (V::ZERO, 0.0);
+        pair_momentum::<D>(
+            cfg, self.dr, self.r2, self.grad, self.dv, dv_visc, self.rho, self.rho, self.inv_rho, self.inv_rho, p_a, p_b, self.fab, &mut ace, &mut ar,
+            visc,
+        );
+        ace
+    }
+}
+
+/// The boundary loop's output for sheet particle `a`: the same pairs as the fluid's, with the
+/// roles swapped, so that `mass * ace` is minus what the sheet does to its fluid neighbours.
+#[inline(never)]
+fn sheet_loads<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'_, D>, a: usize, rows: &NeighbourRows<D::V>, buf: &mut Vec<u32>) -> BoundOut<D> {
+    let Views { fluid, bound, press_f, inv_rho_f, xyz_f, sheet_g, .. } = v;
+    let support2 = kernel.support() * kernel.support();
+    let (pa, va, ge) = (bound.pos[a], bound.vel[a], sheet_g[a]);
+    let mut acc = BoundOut::<D>::default();
+    for r in 0..rows.len {
+        let (s, e) = rows.ranges[r];
+        let shift = rows.shifts[r];
+        let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
+        for &k in &buf[..n] {
+            let b = s as usize + k as usize;
+            let dr = pa - (fluid.pos[b] + shift);
+            let r2 = dr.length_squared();
+            let r = r2.sqrt();
+            let grad = dr * kernel.grad_factor(r);
+            let rho = fluid.rho[b];
+            let pair = SheetPair { dr, r2, grad, dv: va - fluid.vel[b], rho, inv_rho: inv_rho_f[b], fab: cfg.tensile_weight(kernel, r) };
+            let p_a = press_f[b] + rho * ge.dot(dr);
+            let ace = pair.eval::<D>(cfg, p_a, press_f[b], &mut acc.visc);
+            acc.ace += ace;
+        }
+    }
+    acc.ace = acc.ace * bound.sheet[a];
+    acc
 }
 
 /// Call `f(a, out[a], rows, buf)` for every active boundary particle `a` at `pos[a]`, with its

@@ -222,7 +222,7 @@ fn read_set<D: Dim>(r: &mut Reader<'_>) -> Result<ParticleSet<D>> {
     {
         return Err(r.err("particle arrays have different lengths"));
     }
-    Ok(ParticleSet { pos64, pos, vel, rho, vel_prev, rho_prev, id, body, tau })
+    Ok(ParticleSet { pos64, pos, vel, rho, vel_prev, rho_prev, id, body, tau, sheet: Vec::new() })
 }
 
 /// The simulated time a checkpoint was written at, read from its header block alone (the
@@ -291,7 +291,8 @@ pub fn read_into<D: Dim>(sim: &mut Simulation<D>, bytes: &[u8], path: &Path) -> 
         return Err(r.err(format!("{} bodies in the checkpoint, {} in the scene", meta.bodies.len(), sim.bodies.len())));
     }
     sim.fluid = fluid;
-    sim.bound = bound;
+    let fresh = std::mem::replace(&mut sim.bound, bound);
+    sim.restore_sheets(&fresh);
     sim.restore_dfsph(dfsph);
     sim.bodies = meta.bodies;
     sim.run = meta.run;

@@ -74,6 +74,7 @@ impl<D: Dim> Simulation<D> {
                     KernelKind::WendlandC2 => WendlandC2::new(c.h, D::D).w(dp),
                 }
             },
+            sheets: !self.bound.sheet.is_empty(),
         }
     }
 

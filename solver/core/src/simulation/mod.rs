@@ -37,6 +37,7 @@ macro_rules! views {
             xyz_f: &$s.xyz_f,
             xyz_b: &$s.xyz_b,
             ghost_vel: &$s.ghost_vel,
+            sheet_g: &$s.sheet_g,
             body_moving: $moving,
             body_zone: $zone,
         }
@@ -49,6 +50,7 @@ mod diagnostics;
 mod forces;
 mod integrators;
 mod motion;
+mod sheets;
 mod shifting;
 mod time_step;
 
@@ -144,6 +146,8 @@ pub struct Simulation<D: Dim> {
     inv_rho_f: Vec<Real>,
     inv_rho_b: Vec<Real>,
     ghost_vel: Vec<D::V>,
+    /// The effective gravity at each active sheet particle (empty without sheets).
+    sheet_g: Vec<D::V>,
     xyz_f: Coords,
     xyz_b: Coords,
     times: PhaseTimes,
@@ -180,6 +184,7 @@ impl<D: Dim> Simulation<D> {
             inv_rho_f: Vec::new(),
             inv_rho_b: Vec::new(),
             ghost_vel: Vec::new(),
+            sheet_g: Vec::new(),
             xyz_f: Coords::default(),
             xyz_b: Coords::default(),
             times: PhaseTimes::default(),
@@ -479,6 +484,7 @@ impl<D: Dim> Simulation<D> {
         self.build_grid()?;
         let t0 = Instant::now();
         self.set_boundary_velocities();
+        self.set_sheet_gravity();
         let c = self.consts;
         self.press_f.resize(self.fluid.len(), 0.0);
         self.inv_rho_f.resize(self.fluid.len(), 0.0);

@@ -24,6 +24,16 @@ fn dfsph_paddle_torque_balances_fluid_angular_momentum() {
     });
 }
 
+/// The paddle as a sheet wall, one particle thick (`simulation::sheets`): its loads are the
+/// boundary loop's mirror of the fluid's sheet pairs, at the pressure each fluid particle
+/// extrapolates to the sheet.
+#[test]
+fn sheet_paddle_torque_balances_fluid_angular_momentum() {
+    paddle(|s| {
+        s.bodies[1].parts = vec![pumpsph_scene::PartSpec::Sheet { corner: [0.075, 0.15, 0.0], edges: vec![[0.15, 0.0, 0.0]] }];
+    });
+}
+
 /// The paddle scene (edited) over 0.2-0.5 s: the loads' impulse against the fluid's change of
 /// angular momentum.
 fn paddle(edit: impl Fn(&mut Scene)) {

@@ -21,6 +21,7 @@ mod open_boundaries;
 mod poiseuille_couette;
 mod pump_2d;
 mod pump_3d;
+mod sheet_walls;
 mod shifting_drift;
 mod still_water;
 mod taylor_couette;
