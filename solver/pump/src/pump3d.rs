@@ -621,6 +621,7 @@ mod tests {
             phase_deg: 0.0,
             side_gap: 0.0,
             shroud_rings: false,
+            blade_sheets: false,
             d3: 0.335,
             volute_width: 0.05,
             throat_width: 0.08,
@@ -791,6 +792,36 @@ mod tests {
         // 7 mm leaves a 9 mm slit (1.3 dp): rejected with the field and the reason.
         let (field, _, why) = p.dp_violation(0.007).expect("7 mm must be rejected");
         assert!(field == "beta1_deg" && why.contains("slit"), "{field}: {why}");
+    }
+
+    #[test]
+    fn sheet_blades_lie_on_the_camber_and_take_one_spacing_of_the_lattice() {
+        let mut p = catalogue();
+        p.blade_sheets = true;
+        let dp = 0.006;
+        let l = lat(dp);
+        let pts = p.blade_sheet_points(dp);
+        let camber = p.camber_table(dp);
+        for q in &pts {
+            let loc = p.local(*q);
+            // On a camber surface (within a twentieth of a spacing of it), between the
+            // shrouds' wetted faces.
+            assert!(p.in_blade(&loc, 0.1 * dp, &camber) || loc.r <= p.r1() + 1e-9 || loc.r >= p.r2() - 1e-9, "{q:?} is off the camber");
+            assert!(loc.z >= -1e-12 && loc.z <= p.width_at(loc.r) + 1e-12, "{q:?} is outside the passage");
+        }
+        // Neighbours along a blade's leading edge are at most dp apart, across and along it.
+        let mut edge: Vec<[f64; 3]> = pts.iter().copied().filter(|q| (p.local(*q).r - p.r1()).abs() < 1e-9).collect();
+        assert_eq!(edge.len() % p.blades, 0);
+        edge.truncate(edge.len() / p.blades);
+        assert!(edge.windows(2).all(|w| (w[1][2] - w[0][2]).abs() <= dp + 1e-12));
+        // The lattice blades take about half the nodes of 2-layer ones (one spacing of the
+        // camber's normal against two), and the shrouds' nodes are the same.
+        let sheets = p.impeller_nodes(&l).len();
+        p.blade_sheets = false;
+        let two = p.impeller_nodes(&l).len();
+        let shrouds = p.impeller_nodes(&l).iter().filter(|n| p.is_shroud(l.point(**n), dp)).count();
+        let ratio = (sheets - shrouds) as f64 / (two - shrouds) as f64;
+        assert!((ratio - 0.5).abs() < 0.1, "sheet blades take {ratio} of the 2-layer blades' nodes");
     }
 
     #[test]

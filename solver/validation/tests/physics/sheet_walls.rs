@@ -2,7 +2,8 @@
 //! different levels (`launch_configs/validation/sheet_plate_2d.toml`). Each side keeps its
 //! water and its own hydrostatic pressure, and the plate carries the difference of the two
 //! thrusts, `rho g (H1^2 - H2^2) / 2`. Measured (2026-12-24, dp 1 cm, after 1 s): thrust
-//! +0.8 %, bottom pressures +2.6 % (left) and +1.2 % (right), no particle across.
+//! +0.8 %, bottom pressures +2.6 % (left) and +1.2 % (right), no particle across, the deep
+//! side's fluid resting 1.55 dp off the sheet.
 
 use crate::common;
 
@@ -27,6 +28,13 @@ fn a_sheet_plate_holds_two_waters_at_their_own_pressures() {
     let (left, total) = (side(&sim), sim.fluid().len());
     println!("fluid left of the plate: {left0} -> {left}; total {total0} -> {total}");
     assert_eq!((left, total), (left0, total0), "no particle may cross the plate or leave");
+    // The stand-off: the nearest fluid at depth on the deep side rests about 1.55 dp from the
+    // sheet, where the Akinci weight balances the pressure force (docs/2026-12-24-sheet-walls.md);
+    // a lattice wall's rests about one spacing off.
+    let dp = scene.numerics.dp;
+    let nearest = sim.fluid().pos64.iter().filter(|p| p.x < x_plate && p.y > 0.05 && p.y < 0.09).map(|p| x_plate - p.x).fold(f64::INFINITY, f64::min);
+    println!("stand-off at depth on the deep side: {:.2} dp", nearest / dp);
+    assert!(nearest > 1.3 * dp && nearest < 1.8 * dp, "stand-off {:.2} dp", nearest / dp);
     let thrust = 0.5 * RHO_G * (h1 * h1 - h2 * h2);
     let fx = sim.bodies()[1].force[0];
     let err = fx / thrust - 1.0;
