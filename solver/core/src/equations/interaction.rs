@@ -689,31 +689,24 @@ pub(crate) fn bound_loop<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, 
         let rho_a = bound.rho[a];
         let inv_a = inv_rho_b[a];
         let p_a = press_b[a];
-        for r in 0..rows.len {
-            let (s, e) = rows.ranges[r];
-            let shift = rows.shifts[r];
-            let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-            for &k in &buf[..n] {
-                let b = s as usize + k as usize;
-                let dr = pa - (fluid.pos[b] + shift);
-                let r2 = dr.length_squared();
-                let r = r2.sqrt();
-                let fac = kernel.grad_factor(r);
-                let grad = dr * fac;
-                let dv = va - fluid.vel[b];
-                let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
-                let rho_b = fluid.rho[b];
-                let inv_b = inv_rho_f[b];
-                let inv_r2e = pair_momentum::<D>(
-                    cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], cfg.tensile_weight(kernel, r), &mut acc.ace, &mut acc.ar,
-                    &mut acc.visc,
-                );
-                if let LoopDelta::Fourtakas(coef) = cfg.delta {
-                    let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
-                    acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
-                }
+        for_each_neighbour::<D>(pa, rows, xyz_f, &fluid.pos, support2, buf, |b, dr| {
+            let r2 = dr.length_squared();
+            let r = r2.sqrt();
+            let fac = kernel.grad_factor(r);
+            let grad = dr * fac;
+            let dv = va - fluid.vel[b];
+            let dv_visc = if cfg.no_slip { va_ghost - fluid.vel[b] } else { dv };
+            let rho_b = fluid.rho[b];
+            let inv_b = inv_rho_f[b];
+            let inv_r2e = pair_momentum::<D>(
+                cfg, dr, r2, grad, dv, dv_visc, rho_a, rho_b, inv_a, inv_b, p_a, press_f[b], cfg.tensile_weight(kernel, r), &mut acc.ace, &mut acc.ar,
+                &mut acc.visc,
+            );
+            if let LoopDelta::Fourtakas(coef) = cfg.delta {
+                let h = delta::hydrostatic_drho(cfg.rho0, cfg.rho0_over_b, cfg.inv_gamma, cfg.gravity.dot(dr));
+                acc.ar += delta::term(coef, rho_a - rho_b - h, dr.dot(grad), inv_r2e, inv_b);
             }
-        }
+        });
         *o = acc;
     });
 }
@@ -754,23 +747,15 @@ fn sheet_loads<D: Dim, K: Kernel>(cfg: &LoopConfig<D::V>, kernel: &K, v: Views<'
     let support2 = kernel.support() * kernel.support();
     let (pa, va, ge) = (bound.pos[a], bound.vel[a], sheet_g[a]);
     let mut acc = BoundOut::<D>::default();
-    for r in 0..rows.len {
-        let (s, e) = rows.ranges[r];
-        let shift = rows.shifts[r];
-        let n = collect_d::<D>(pa, shift, xyz_f, s, e, support2, buf);
-        for &k in &buf[..n] {
-            let b = s as usize + k as usize;
-            let dr = pa - (fluid.pos[b] + shift);
-            let r2 = dr.length_squared();
-            let r = r2.sqrt();
-            let grad = dr * kernel.grad_factor(r);
-            let rho = fluid.rho[b];
-            let pair = SheetPair { dr, r2, grad, dv: va - fluid.vel[b], rho, inv_rho: inv_rho_f[b], fab: cfg.tensile_weight(kernel, r) };
-            let p_a = press_f[b] + rho * ge.dot(dr);
-            let ace = pair.eval::<D>(cfg, p_a, press_f[b], &mut acc.visc);
-            acc.ace += ace;
-        }
-    }
+    for_each_neighbour::<D>(pa, rows, xyz_f, &fluid.pos, support2, buf, |b, dr| {
+        let r2 = dr.length_squared();
+        let r = r2.sqrt();
+        let grad = dr * kernel.grad_factor(r);
+        let rho = fluid.rho[b];
+        let pair = SheetPair { dr, r2, grad, dv: va - fluid.vel[b], rho, inv_rho: inv_rho_f[b], fab: cfg.tensile_weight(kernel, r) };
+        let p_a = press_f[b] + rho * ge.dot(dr);
+        acc.ace += pair.eval::<D>(cfg, p_a, press_f[b], &mut acc.visc);
+    });
     acc.ace = acc.ace * bound.sheet[a];
     acc
 }
@@ -895,17 +880,24 @@ fn neighbour_sum<D: Dim, K: Kernel>(
 ) -> Real {
     let support2 = kernel.support() * kernel.support();
     let mut acc = 0.0;
+    for_each_neighbour::<D>(pa, rows, xyz, pos, support2, buf, |b, dr| acc += f(b, dr) * kernel.grad_factor(dr.length_squared().sqrt()));
+    acc
+}
+
+/// Call `f(b, dr)` for every particle `b` of the set (`pos`, its SoA copy `xyz`) within the
+/// support of `pa` in `rows`, in row order, `dr = pa - (pos[b] + shift)` with the row's
+/// periodic shift.
+#[inline(always)]
+fn for_each_neighbour<D: Dim>(pa: D::V, rows: &NeighbourRows<D::V>, xyz: &Coords, pos: &[D::V], support2: Real, buf: &mut Vec<u32>, mut f: impl FnMut(usize, D::V)) {
     for r in 0..rows.len {
         let (s, e) = rows.ranges[r];
         let sh = rows.shifts[r];
         let n = collect_d::<D>(pa, sh, xyz, s, e, support2, buf);
         for &k in &buf[..n] {
             let b = s as usize + k as usize;
-            let dr = pa - (pos[b] + sh);
-            acc += f(b, dr) * kernel.grad_factor(dr.length_squared().sqrt());
+            f(b, pa - (pos[b] + sh));
         }
     }
-    acc
 }
 
 #[cfg(test)]

@@ -75,11 +75,6 @@ impl<D: Dim> Simulation<D> {
             .collect()
     }
 
-    /// Whether any wall is a sheet.
-    pub fn has_sheets(&self) -> bool {
-        self.bound.sheet.iter().any(|&w| w > 0.0)
-    }
-
     /// The effective gravity `g - a_w` at each active boundary particle for the sheets'
     /// extrapolated pressure (left empty without sheets): `a_w` the centripetal acceleration
     /// of a turning body's particle, `-omega^2` times its distance vector from the axis.
