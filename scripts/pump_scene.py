@@ -102,7 +102,7 @@ def read_snapshot(path, fields):
         tag = (b"\nVECTORS " if vector else b"\nSCALARS ") + name.encode() + b" "
         f = re.search(re.escape(tag) + rb"[^\n]*\n(LOOKUP_TABLE default\n)?", data)
         if not f:
-            fail(f"{path}: no {name} field (snapshots before session 11 have no force)")
+            fail(f"{path}: no {name} field (snapshots from builds before the force field was added have none)")
         k = 3 if vector else 1
         fmt = "i" if name in ("kind", "body", "id") else "f"
         out[name] = struct.unpack(f">{k * n}{fmt}", data[f.end():f.end() + 4 * k * n])
